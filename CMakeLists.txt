@@ -1,0 +1,77 @@
+# ikeer: offline curation of robot-native co-speech motion datasets (IK-EER).
+cmake_minimum_required(VERSION 3.22)
+project(ikeer VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+option(IKEER_WERROR "Treat warnings as errors" ON)
+option(IKEER_BUILD_TESTS "Build the test suite" ON)
+
+# -- Third-party dependencies (all from Debian packages; tools/install-deps) --
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(octomap REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(LibArchive REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+find_package(Threads REQUIRED)
+
+# One interface target carries the warning flags every first-party target uses.
+add_library(ikeer_warnings INTERFACE)
+target_compile_options(ikeer_warnings INTERFACE -Wall -Wextra -Wno-unknown-pragmas)
+if(IKEER_WERROR)
+  target_compile_options(ikeer_warnings INTERFACE -Werror)
+endif()
+
+# Third-party headers are included as system headers so their warnings do not
+# hide ours.
+add_library(ikeer_third_party INTERFACE)
+target_link_libraries(ikeer_third_party INTERFACE
+  Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json
+  SQLite::SQLite3 LibArchive::LibArchive PkgConfig::SNDFILE PkgConfig::SAMPLERATE
+  Threads::Threads ${CMAKE_DL_LIBS})
+target_include_directories(ikeer_third_party SYSTEM INTERFACE
+  ${urdfdom_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(ikeer_third_party INTERFACE ${urdfdom_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_compile_definitions(ikeer_third_party INTERFACE IKEER_VERSION="${PROJECT_VERSION}")
+
+# ikeer_add_module(NAME DIR DEPS...): a static library from every .cc under DIR.
+function(ikeer_add_module name dir)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc)
+  if(NOT srcs)  # a module whose first sources have not landed yet
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${name} INTERFACE ikeer_third_party ${ARGN})
+    return()
+  endif()
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ikeer_third_party ${ARGN} PRIVATE ikeer_warnings)
+  # Plug-ins are shared libraries that link against these symbols.
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# Dependencies point one way: io <- retarget <- curation core <- filters/stages <- tools.
+ikeer_add_module(ikeer_io io)
+ikeer_add_module(ikeer_retarget retarget ikeer_io)
+ikeer_add_module(ikeer_curation curation ikeer_retarget ikeer_io)
+ikeer_add_module(ikeer_filters filters ikeer_curation ikeer_retarget ikeer_io)
+
+add_subdirectory(tools)
+
+if(IKEER_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
