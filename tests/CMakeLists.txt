@@ -12,29 +12,29 @@ if(NOT IKEER_PYTHON)
   find_program(IKEER_PYTHON NAMES python3)
 endif()
 
-file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${test_dirs})
-  if(NOT IS_DIRECTORY ${dir})
-    continue()
-  endif()
+# One executable per test file (tests/<module>/<name>_test.cc -> ikeer_<module>_<name>_test),
+# so one broken file never blocks the others and ctest runs them in parallel.
+file(GLOB common_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc)
+add_library(ikeer_test_common STATIC ${common_srcs})
+target_include_directories(ikeer_test_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ikeer_test_common PUBLIC ikeer_filters ikeer_curation ikeer_retarget ikeer_io
+                      GTest::gtest GTest::gmock PRIVATE ikeer_warnings)
+target_compile_definitions(ikeer_test_common PRIVATE
+  IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  IKEER_SHARED_DIR="${IKEER_SHARED_DIR}"
+  IKEER_PYTHON="${IKEER_PYTHON}"
+  IKEER_BINARY="$<TARGET_FILE:ikeer>")
+
+file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${test_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(module ${dir} NAME)
-  file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_test.cc)
-  if(NOT srcs)
-    continue()
-  endif()
-  file(GLOB helpers CONFIGURE_DEPENDS ${dir}/*_testlib.cc ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc)
-  set(target ikeer_${module}_tests)
-  add_executable(${target} ${srcs} ${helpers})
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${target} PRIVATE ikeer_filters ikeer_curation ikeer_retarget ikeer_io
-                        GTest::gtest GTest::gmock GTest::gtest_main ${orocos_kdl_LIBRARIES}
-                        ikeer_warnings)
+  set(target ikeer_${module}_${name})
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE ikeer_test_common GTest::gtest_main
+                        ${orocos_kdl_LIBRARIES} ikeer_warnings)
   target_include_directories(${target} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-  target_compile_definitions(${target} PRIVATE
-    IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    IKEER_SHARED_DIR="${IKEER_SHARED_DIR}"
-    IKEER_PYTHON="${IKEER_PYTHON}"
-    IKEER_BINARY="$<TARGET_FILE:ikeer>")
   add_dependencies(${target} ikeer)
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
