@@ -27,6 +27,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # SHA-256 for content, config and shard hashes
 
 # One interface target carries the warning flags every first-party target uses.
 add_library(ikeer_warnings INTERFACE)
@@ -41,33 +42,52 @@ add_library(ikeer_third_party INTERFACE)
 target_link_libraries(ikeer_third_party INTERFACE
   Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json
   SQLite::SQLite3 LibArchive::LibArchive PkgConfig::SNDFILE PkgConfig::SAMPLERATE
-  Threads::Threads ${CMAKE_DL_LIBS})
+  Threads::Threads OpenSSL::Crypto ${CMAKE_DL_LIBS})
 target_include_directories(ikeer_third_party SYSTEM INTERFACE
   ${urdfdom_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(ikeer_third_party INTERFACE ${urdfdom_LIBRARIES} ${OCTOMAP_LIBRARIES})
 target_compile_definitions(ikeer_third_party INTERFACE IKEER_VERSION="${PROJECT_VERSION}")
 
-# ikeer_add_module(NAME DIR DEPS...): a static library from every .cc under DIR.
-function(ikeer_add_module name dir)
-  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc)
+# ikeer_add_module(NAME DIRS <dirs...> [EXCLUDE <dirs...>] [DEPS <targets...>]): a static
+# library from every .cc under DIRS, minus the subfolders under EXCLUDE (which are modules of
+# their own).
+function(ikeer_add_module name)
+  cmake_parse_arguments(M "" "" "DIRS;EXCLUDE;DEPS" ${ARGN})
+  set(srcs)
+  foreach(d ${M_DIRS})
+    file(GLOB_RECURSE s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/*.cc)
+    list(APPEND srcs ${s})
+  endforeach()
+  foreach(x ${M_EXCLUDE})
+    list(FILTER srcs EXCLUDE REGEX "^${CMAKE_CURRENT_SOURCE_DIR}/${x}/")
+  endforeach()
   if(NOT srcs)  # a module whose first sources have not landed yet
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${name} INTERFACE ikeer_third_party ${ARGN})
+    target_link_libraries(${name} INTERFACE ikeer_third_party ${M_DEPS})
     return()
   endif()
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PUBLIC ikeer_third_party ${ARGN} PRIVATE ikeer_warnings)
+  target_link_libraries(${name} PUBLIC ikeer_third_party ${M_DEPS} PRIVATE ikeer_warnings)
   # Plug-ins are shared libraries that link against these symbols.
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# Dependencies point one way: io <- retarget <- curation core <- filters/stages <- tools.
-ikeer_add_module(ikeer_io io)
-ikeer_add_module(ikeer_retarget retarget ikeer_io)
-ikeer_add_module(ikeer_curation curation ikeer_retarget ikeer_io)
-ikeer_add_module(ikeer_filters filters ikeer_curation ikeer_retarget ikeer_io)
+# Dependencies point one way:
+#   io  <-  retarget (kinematics, human model, IK, losses)
+#       <-  curation/core (Stage, Sequence record, declared parameters, registries, plug-ins)
+#       <-  stages: retarget/stages, filters, curation/stages (concrete stages; never seen by
+#           the engine except through the registry)
+#       <-  curation (the engine: config, graph, runner, ledger, shards, reports)
+#       <-  tools (the ikeer executable), tests.
+ikeer_add_module(ikeer_io DIRS io)
+ikeer_add_module(ikeer_retarget DIRS retarget EXCLUDE retarget/stages DEPS ikeer_io)
+ikeer_add_module(ikeer_curation_core DIRS curation/core DEPS ikeer_retarget ikeer_io)
+ikeer_add_module(ikeer_stages DIRS retarget/stages filters curation/stages
+                 DEPS ikeer_curation_core ikeer_retarget ikeer_io)
+ikeer_add_module(ikeer_curation DIRS curation EXCLUDE curation/core curation/stages
+                 DEPS ikeer_curation_core ikeer_io)
 
 add_subdirectory(tools)
 

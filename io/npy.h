@@ -1,13 +1,20 @@
 // NumPy `.npy` arrays in memory: parsing and serialising the format exactly as numpy writes it.
 //
-// Supported: format versions 1.0, 2.0 and 3.0; little-endian dtypes `<f4 <f8 <i4 <i8 <u1 |b1`
-// and `<U<n>` (UTF-32LE fixed-width strings, e.g. BEAT2's 0-d `model` = '<U9'); any shape
-// including 0-d; C order. Rejected with an Error that names the source and the problem:
-// pickled object arrays (`|O` — never unpickled), Fortran order, big-endian or other dtypes,
-// truncated data, malformed headers.
+// Supported: format versions 1.0, 2.0 and 3.0; little-endian dtypes `<f4 <f8 <i4 <i8 |u1 |b1`
+// (`<u1` is accepted as a synonym of `|u1`) and `<U<n>` (UTF-32LE fixed-width strings, e.g.
+// BEAT2's 0-d `model` = '<U9'); any shape including 0-d and empty; C order. Rejected with an
+// Error that names the source and the problem: pickled object arrays (`|O` — never
+// unpickled), Fortran order, big-endian or other dtypes, truncated data, trailing bytes after
+// the data, malformed headers.
 //
 // `NpyArray` owns its bytes; typed access converts element-wise (e.g. `<f4` poses to double)
 // so callers need not care which float width a corpus used.
+//
+//   NpyArray poses = npz.Get("poses");               // (T, 165) <f4
+//   std::vector<double> q = poses.ToDoubles("poses");  // row-major, T * 165 values
+//   std::string model = npz.Get("model").ScalarString("model");
+//
+//   std::string bytes = SerializeNpy(NpyArray::FromFloats({3, 4}, values));  // == np.save
 #pragma once
 
 #include <cstdint>
@@ -31,39 +38,58 @@ struct NpyArray {
   int64_t size() const;  // number of elements (1 for 0-d)
   int ndim() const { return static_cast<int>(shape.size()); }
   size_t item_size() const;
+  std::string descr() const { return DTypeDescr(dtype, unicode_chars); }
+  // "(T, 165)" / "()" / "(5,)", as numpy prints shapes (for error messages).
+  std::string ShapeString() const;
 
-  // Element-wise conversion of a numeric array (throws Error for strings, naming `what`).
+  // Element-wise conversion of a numeric array (bool and uint8 count as numeric; throws Error
+  // for strings, naming `what`). ToInt64s also accepts float arrays whose values are all
+  // integral (some corpora store frame rates as float64), and throws on any fraction.
   std::vector<double> ToDoubles(std::string_view what = "array") const;
   std::vector<float> ToFloats(std::string_view what = "array") const;
   std::vector<int64_t> ToInt64s(std::string_view what = "array") const;
-  // The i-th element of a kUnicode array, UTF-32 decoded to UTF-8, trailing NULs stripped.
+  // The i-th element of a kUnicode array, UTF-32 decoded to UTF-8, trailing NULs stripped
+  // (as numpy does).
   std::string StringAt(int64_t i, std::string_view what = "array") const;
-  // For 0-d (or single-element) arrays.
+  // For 0-d (or single-element) arrays; throw Error naming `what` otherwise.
   double ScalarDouble(std::string_view what = "array") const;
+  int64_t ScalarInt64(std::string_view what = "array") const;
   std::string ScalarString(std::string_view what = "array") const;
 
-  // Builders (shape given explicitly; data size must match the product of the shape).
+  // Builders (shape given explicitly; data size must match the product of the shape, else
+  // Error).
   static NpyArray FromFloats(std::vector<int64_t> shape, const std::vector<float>& values);
   static NpyArray FromDoubles(std::vector<int64_t> shape, const std::vector<double>& values);
   static NpyArray FromInt32s(std::vector<int64_t> shape, const std::vector<int32_t>& values);
   static NpyArray FromInt64s(std::vector<int64_t> shape, const std::vector<int64_t>& values);
   static NpyArray FromUInt8s(std::vector<int64_t> shape, const std::vector<uint8_t>& values);
   static NpyArray FromBools(std::vector<int64_t> shape, const std::vector<bool>& values);
-  // A 0-d `<U<n>` string array, n = max(1, number of code points) unless `chars` is given.
-  static NpyArray ScalarString(const std::string& utf8, int chars = 0);
+  // A `<U<n>` array of UTF-8 strings, n = max(1, longest in code points) like np.array(...)
+  // unless `chars` is given (then every string must fit in it).
+  static NpyArray FromStrings(std::vector<int64_t> shape, const std::vector<std::string>& utf8,
+                              int chars = 0);
+  // A 0-d `<U<n>` string array (np.array('smplx2020') is '<U9'). Named apart from the
+  // `ScalarString()` getter: with one name, `a.ScalarString("model")` would be ambiguous.
+  static NpyArray FromString(const std::string& utf8, int chars = 0);
   static NpyArray ScalarInt32(int32_t value);
+  static NpyArray ScalarFloat64(double value);
 };
 
 // Parses a complete .npy byte stream. `source` names it in error messages
 // (e.g. "2_scott_0_1_1.npz:poses.npy").
 NpyArray ParseNpy(std::string_view data, const std::string& source);
 
-// Serialises as numpy would (version 1.0 unless the header needs 2.0; header padded so the
-// data starts on a 64-byte boundary; `'fortran_order': False`).
+// Serialises byte-identically to numpy 1.24's `np.save`: version 1.0 unless the header needs
+// 2.0; keys sorted; 21 spare spaces minus the digits of shape[0] for in-place growth; padded
+// with spaces and a final '\n' so the data starts on a 64-byte boundary.
 std::string SerializeNpy(const NpyArray& array);
 
-// File convenience wrappers (errors name the path).
+// File convenience wrappers (errors name the path). Writing is atomic (see WriteFileAtomically).
 NpyArray ReadNpyFile(const std::string& path);
 void WriteNpyFile(const std::string& path, const NpyArray& array);
+
+// Writes `bytes` to a unique `<path>.tmp-<pid>-<n>` file and renames it over `path`, so a
+// reader (or a crashed run) never sees half a file. Throws Error naming `path` on failure.
+void WriteFileAtomically(const std::string& path, std::string_view bytes);
 
 }  // namespace ikeer::io

@@ -2,11 +2,23 @@
 //
 // Reading and writing go through libarchive (zip members stored or deflated); no hand-written
 // zip parsing. Errors name the archive path and, where it applies, the member: a truncated
-// archive, a corrupt member (CRC / inflate failure), a missing key, a non-.npy member.
+// archive, a corrupt member (CRC / inflate failure), a missing key, a non-.npy member, a
+// duplicate member.
+//
+// Reading uses libarchive's *seekable* zip reader only, which starts from the central
+// directory at the end of the file. The streaming reader (local headers) is deliberately not
+// enabled: given a file cut between two members it would return the first members and report
+// a clean end, silently dropping the rest. A file without its end-of-central-directory record
+// is therefore always reported as truncated or corrupt.
+//
+// Writing is byte-deterministic: members in the order given, DOS time 1980-01-01 00:00 (as
+// numpy writes), no timestamps, uid/gid 0, mode 0644 — the same bytes on every run and in
+// every time zone (for one libarchive/zlib build).
 #pragma once
 
 #include <map>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -18,11 +30,14 @@ namespace ikeer::io {
 class NpzFile {
  public:
   static NpzFile Read(const std::string& path);
+  // Parses an archive already in memory; `name` stands for the path in error messages.
+  static NpzFile FromBytes(std::string_view data, const std::string& name);
 
   bool Has(const std::string& key) const { return arrays_.count(key) > 0; }
   // Throws Error "<path>: missing key '<key>' (has: a, b, c)".
   const NpyArray& Get(const std::string& key) const;
-  std::vector<std::string> Keys() const;
+  std::vector<std::string> Keys() const;  // sorted
+  const std::map<std::string, NpyArray>& arrays() const { return arrays_; }
   const std::string& path() const { return path_; }
 
  private:
@@ -32,8 +47,12 @@ class NpzFile {
 
 enum class NpzCompression { kStored, kDeflated };
 
-// Writes members in the order given (numpy writes in argument order too). Written to
-// `<path>.tmp` and renamed so a reader never sees half an archive.
+// The archive bytes WriteNpz would write. Keys must be non-empty and unique.
+std::string SerializeNpz(const std::vector<std::pair<std::string, NpyArray>>& arrays,
+                         NpzCompression compression = NpzCompression::kStored);
+
+// Writes members in the order given (numpy writes in argument order too). Written to a
+// temporary file beside `path` and renamed so a reader never sees half an archive.
 void WriteNpz(const std::string& path, const std::vector<std::pair<std::string, NpyArray>>& arrays,
               NpzCompression compression = NpzCompression::kStored);
 

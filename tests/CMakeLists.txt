@@ -17,7 +17,7 @@ endif()
 file(GLOB common_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc)
 add_library(ikeer_test_common STATIC ${common_srcs})
 target_include_directories(ikeer_test_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ikeer_test_common PUBLIC ikeer_filters ikeer_curation ikeer_retarget ikeer_io
+target_link_libraries(ikeer_test_common PUBLIC ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io
                       GTest::gtest GTest::gmock PRIVATE ikeer_warnings)
 target_compile_definitions(ikeer_test_common PRIVATE
   IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,0 +1,56 @@
+// Plug-ins: extend a job's graph (stages) and the refinement objective (losses) from a shared
+// library, without forking ikeer.
+//
+// A plug-in is a shared library, listed under `plugins:` in the job file, that exports one C
+// function. ikeer loads it (dlopen) before validating the job, so its stages and losses can be
+// named and parameterised in the same file:
+//
+//   // my_plugin.cc — build with: add_library(my_plugin MODULE my_plugin.cc), include ikeer's
+//   // source root, compile with the same compiler and flags as ikeer (C++17, same ABI).
+//   #include "curation/core/plugin.h"
+//   extern "C" int ikeer_plugin_register(ikeer::curation::PluginContext* ctx) {
+//     if (ctx->abi_version != IKEER_PLUGIN_ABI_VERSION) return 1;   // built for another ikeer
+//     ctx->stages->Register({"my_stage", "what it does", decls, factory});
+//     if (ctx->losses) ctx->losses->Register(...);                  // see retarget/losses/
+//     return 0;
+//   }
+//
+// The symbols the plug-in calls (registries, Params, Sequence) resolve against the `ikeer`
+// executable, which exports them. A non-zero return, a missing entry point or a library that
+// fails to load is reported as an Error naming the library path and the problem.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "curation/core/stage_registry.h"
+
+// Bumped whenever PluginContext or the interfaces it reaches change incompatibly.
+#define IKEER_PLUGIN_ABI_VERSION 1
+
+namespace ikeer::retarget {
+class LossRegistry;
+}
+
+namespace ikeer::curation {
+
+struct PluginContext {
+  int abi_version = IKEER_PLUGIN_ABI_VERSION;
+  StageRegistry* stages = nullptr;
+  retarget::LossRegistry* losses = nullptr;  // null where the job has no refinement
+};
+
+// Name of the function a plug-in must export.
+inline constexpr const char* kPluginEntryPoint = "ikeer_plugin_register";
+
+// Loads each library (paths relative to `base_dir` unless absolute) and calls its entry point.
+// Libraries stay loaded for the life of the process. Error names the path and what failed.
+void LoadPlugins(const std::vector<std::string>& paths, const std::string& base_dir,
+                 PluginContext* context);
+
+}  // namespace ikeer::curation
+
+extern "C" {
+// The signature a plug-in exports.
+typedef int (*IkeerPluginRegisterFn)(ikeer::curation::PluginContext* context);
+}

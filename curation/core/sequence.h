@@ -1,0 +1,79 @@
+// The per-sequence record every stage reads and writes: the only way stages exchange data.
+//
+// The engine creates one `Sequence` per corpus entry, hands it through the stage graph in order
+// and, if every stage kept it, turns it into a sample. Stages never talk to each other and
+// there is no global state: what `load` decoded, what `human_fk` computed, what `ik_init`
+// solved, all lives here, together with every stage's decision and metrics (the report).
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/audio.h"
+#include "io/mel.h"
+#include "io/sequence_ref.h"
+#include "io/smplx_motion.h"
+#include "retarget/human_fk.h"
+#include "retarget/robot_trajectory.h"
+
+namespace ikeer::curation {
+
+enum class Decision { kKeep, kDrop, kFail };
+const char* DecisionName(Decision d);  // "keep" / "drop" / "fail"
+
+// Metric name -> value, sorted by name so reports are byte-stable. NaN is allowed and means
+// "not defined for this sequence" (e.g. skating when the feet never touch); writers emit it
+// as JSON null.
+using Metrics = std::map<std::string, double>;
+
+// A frame range [begin, end) of the source motion.
+struct FrameRange {
+  int begin = 0;
+  int end = 0;
+  int size() const { return end - begin; }
+};
+
+// One stage's verdict on one sequence, as recorded in the report.
+struct StageOutcome {
+  std::string stage;  // the stage's id in the job (its name unless the job renamed it)
+  Decision decision = Decision::kKeep;
+  std::string reason;   // machine-readable reason code for drop/fail, e.g. "floating"
+  std::string details;  // human-readable explanation with the numbers
+  Metrics metrics;
+  double seconds = 0;   // wall time spent (reports only; never written into shards)
+};
+
+struct Sequence {
+  io::SequenceRef ref;
+
+  // --- filled by the `load` stage ---
+  std::string source_hash;           // SHA-256 of the motion .npz bytes
+  std::optional<io::SmplxMotion> motion;
+  io::Audio audio;                   // the audio span of the motion, 16 kHz mono (may be empty)
+  bool has_audio = false;
+  double audio_overlap_s = 0;        // seconds of motion that have audio under them
+  double audio_source_s = 0;         // length of the audio file (s)
+  io::FeatureMatrix log_mel;         // (T, 80) natural-log mel power at the motion frames
+  Eigen::VectorXd audio_energy;      // (T) E_a, the method's audio energy envelope
+
+  // --- filled by `human_fk` ---
+  std::optional<retarget::HumanKeypoints> human;
+
+  // --- filled by the retargeting stages ---
+  retarget::RobotTrajectory robot;
+
+  // --- filled by any stage ---
+  // Stages that trim (rather than drop) record the clean pieces here; empty = the whole motion.
+  std::vector<FrameRange> keep_ranges;
+  std::vector<StageOutcome> outcomes;
+
+  int frames() const { return motion ? motion->frames() : 0; }
+  double fps() const { return motion ? motion->fps : 30.0; }
+  // Metrics of all stages, flattened as "<stage>.<metric>".
+  Metrics AllMetrics() const;
+};
+
+}  // namespace ikeer::curation

@@ -1,0 +1,79 @@
+// The stage interface: one step of the curation graph, applied to one sequence at a time.
+//
+// A stage reads what earlier stages left in the `Sequence` record, adds its own results and
+// returns Keep, Drop (a reason code, the details and the metrics that led to it) or Fail (an
+// error; the run goes on with the next sequence). The engine records the outcome, times it and
+// stops the sequence at the first Drop/Fail.
+//
+// Lifecycle and thread-safety: the engine creates one instance of each stage *per worker
+// thread* through `StageInfo::create`, so a stage may keep mutable scratch space (a Ceres
+// problem, FK workspaces) as members without locks. Shared read-only state (the robot model,
+// the body model, precomputed maps) comes from `JobResources`, which outlives every stage and
+// must only be read. `Process` must be deterministic: the same record in gives the same
+// record out, whatever thread runs it.
+//
+// Writing a stage (also from a plug-in, see plugin.h):
+//
+//   class MinFrames : public Stage {
+//    public:
+//     explicit MinFrames(const Params& p) : min_(p.GetInt("min_frames")) {}
+//     StageResult Process(Sequence& seq) override {
+//       if (seq.frames() < min_) return StageResult::Drop("too_short", "...", {{"frames", ...}});
+//       return StageResult::Keep();
+//     }
+//    private:
+//     const int64_t min_;
+//   };
+//   registry.Register({"min_frames", "drop short sequences",
+//                      ParamDecls().Int("min_frames", 60, 1, 1000000, "shortest kept (frames)"),
+//                      [](const Params& p, const JobResources&) {
+//                        return std::make_unique<MinFrames>(p); }});
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "curation/core/job_resources.h"
+#include "curation/core/params.h"
+#include "curation/core/sequence.h"
+
+namespace ikeer::curation {
+
+struct StageResult {
+  Decision decision = Decision::kKeep;
+  std::string reason;
+  std::string details;
+  Metrics metrics;
+
+  static StageResult Keep(Metrics metrics = {}) {
+    return {Decision::kKeep, "", "", std::move(metrics)};
+  }
+  static StageResult Drop(std::string reason, std::string details, Metrics metrics = {}) {
+    return {Decision::kDrop, std::move(reason), std::move(details), std::move(metrics)};
+  }
+  static StageResult Fail(std::string reason, std::string message, Metrics metrics = {}) {
+    return {Decision::kFail, std::move(reason), std::move(message), std::move(metrics)};
+  }
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  virtual StageResult Process(Sequence& seq) = 0;
+};
+
+using StageFactory =
+    std::function<std::unique_ptr<Stage>(const Params& params, const JobResources& resources)>;
+
+struct StageInfo {
+  std::string name;  // registry key, e.g. "human_plausibility"
+  std::string doc;   // one line for `ikeer stages`
+  ParamDecls params;
+  StageFactory create;
+  // Stages this one needs by default when a job does not say (e.g. ik_init needs human_fk).
+  std::vector<std::string> default_needs = {};
+};
+
+}  // namespace ikeer::curation

@@ -1,0 +1,405 @@
+#include "curation/job_config.h"
+
+#include <filesystem>
+#include <set>
+
+#include "curation/core/diagnostics.h"
+#include "curation/stage_graph.h"
+#include "io/hash.h"
+
+namespace ikeer::curation {
+namespace fs = std::filesystem;
+
+const ParamDecls& CorpusDecls() {
+  static const ParamDecls decls = [] {
+    ParamDecls d;
+    d.String("format", "beat2", "corpus layout", {"beat2"})
+        .String("path", "", "corpus folder (a BEAT2 language folder, e.g. beat_english_v2.0.0)")
+        .StringList("splits", {}, "splits to take (train/val/test/additional); empty = all")
+        .StringList("speakers", {}, "speaker ids or names to take; empty = all")
+        .StringList("ids", {}, "glob patterns on sequence ids to take; empty = all")
+        .StringList("exclude_ids", {}, "glob patterns on sequence ids to leave out")
+        .Int("limit", 0, 0, 1'000'000'000, "take at most this many sequences (0 = all)");
+    return d;
+  }();
+  return decls;
+}
+
+const ParamDecls& OutputDecls() {
+  static const ParamDecls decls = [] {
+    ParamDecls d;
+    d.String("dir", "", "output folder (--out overrides)")
+        .Double("shard_max_mb", 256, 0.001, 1 << 20, "largest shard size before rolling (MiB)")
+        .Int("shard_max_samples", 0, 0, 1'000'000'000, "most samples per shard (0 = no limit)")
+        .Bool("write_audio", true, "store the audio span of each sample (.audio.wav)")
+        .Bool("reports", true, "write reports/<id>.json for every sequence")
+        .Bool("gmr_export", false, "also write a GMR-compatible .npz per kept sequence");
+    return d;
+  }();
+  return decls;
+}
+
+const ParamDecls& RunDecls() {
+  static const ParamDecls decls = [] {
+    ParamDecls d;
+    d.Int("threads", 0, 0, 4096, "worker threads (0 = all cores; --threads overrides)")
+        .String("progress", "auto", "progress display", {"auto", "bar", "log", "none"});
+    return d;
+  }();
+  return decls;
+}
+
+namespace {
+
+const std::set<std::string> kTopLevelKeys = {"name",    "corpus", "robot",  "human",
+                                             "plugins", "stages", "output", "run"};
+const std::set<std::string> kStageKeys = {"stage", "id", "needs", "params"};
+const std::set<std::string> kHumanKeys = {"body_model"};
+
+// ---- --set overrides -------------------------------------------------------------------
+
+struct Override {
+  std::vector<std::string> path;
+  std::string text;
+  std::string raw;
+};
+
+Override ParseOverride(const std::string& raw, Diagnostics* d) {
+  Override o;
+  o.raw = raw;
+  const size_t eq = raw.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    d->Add(0, "--set " + raw, "expected key.path=value");
+    return o;
+  }
+  std::string key = raw.substr(0, eq);
+  o.text = raw.substr(eq + 1);
+  size_t start = 0;
+  while (start <= key.size()) {
+    size_t dot = key.find('.', start);
+    if (dot == std::string::npos) dot = key.size();
+    o.path.push_back(key.substr(start, dot - start));
+    start = dot + 1;
+  }
+  return o;
+}
+
+// A value given on the command line, as a YAML node without a mark (so messages do not
+// point at a line of the file).
+YAML::Node OverrideValue(const std::string& text) {
+  try {
+    YAML::Node parsed = YAML::Load(text);
+    if (parsed.IsScalar() || parsed.IsNull()) return YAML::Node(text);
+    return parsed;
+  } catch (const YAML::Exception&) {
+    return YAML::Node(text);
+  }
+}
+
+void ApplyOverride(YAML::Node root, const Override& o, Diagnostics* d) {
+  if (o.path.empty()) return;
+  YAML::Node node = root;
+  std::string walked;
+  for (size_t i = 0; i + 1 < o.path.size(); ++i) {
+    const std::string& seg = o.path[i];
+    walked += (walked.empty() ? "" : ".") + seg;
+    if (node.IsSequence()) {
+      // Stages are addressed by id (or stage name), or by index.
+      YAML::Node found;
+      for (size_t k = 0; k < node.size(); ++k) {
+        YAML::Node e = node[k];
+        if (std::to_string(k) == seg ||
+            (e.IsMap() && ((e["id"] && e["id"].Scalar() == seg) ||
+                           (!e["id"] && e["stage"] && e["stage"].Scalar() == seg)))) {
+          found = e;
+          break;
+        }
+      }
+      if (!found.IsDefined()) {
+        d->Add(0, "--set " + o.raw, "no element '" + seg + "' in " + walked);
+        return;
+      }
+      node = found;
+      continue;
+    }
+    if (!node.IsMap() && !node.IsNull()) {
+      d->Add(0, "--set " + o.raw, walked + " is not a mapping");
+      return;
+    }
+    YAML::Node next = node[seg];
+    if (!next.IsDefined() || next.IsNull()) {
+      node[seg] = YAML::Node(YAML::NodeType::Map);
+      next = node[seg];
+    }
+    node = next;
+  }
+  if (node.IsSequence()) {
+    d->Add(0, "--set " + o.raw, "cannot set a key on a list");
+    return;
+  }
+  node[o.path.back()] = OverrideValue(o.text);
+}
+
+// ---- helpers ---------------------------------------------------------------------------
+
+void CheckKeys(const YAML::Node& node, const std::set<std::string>& allowed,
+               const std::string& where, Diagnostics* d) {
+  if (!node.IsMap()) return;
+  for (const auto& kv : node) {
+    const std::string k = kv.first.Scalar();
+    if (allowed.count(k) == 0) {
+      std::string known;
+      for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
+      d->Add(kv.first, where.empty() ? k : where + "." + k, "unknown key (known: " + known + ")");
+    }
+  }
+}
+
+std::string ResolvePath(const std::string& p, const std::string& base) {
+  if (p.empty()) return p;
+  fs::path path(p);
+  if (path.is_relative()) path = fs::path(base) / path;
+  return path.lexically_normal().string();
+}
+
+bool IsFromOverride(const YAML::Node& node) { return node.IsDefined() && node.Mark().is_null(); }
+
+std::string PathValue(const YAML::Node& node, const std::string& value, const std::string& base) {
+  // Values from --set are relative to the working directory, values in the file to its folder.
+  return ResolvePath(value, IsFromOverride(node) ? fs::current_path().string() : base);
+}
+
+YAML::Node LoadYaml(const std::string& file, const std::vector<std::string>& overrides,
+                    Diagnostics* d) {
+  YAML::Node root;
+  if (!fs::exists(file)) {
+    d->Add(0, "", "job file not found");
+    d->ThrowIfAny();
+  }
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    d->Add(e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+    d->ThrowIfAny();
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) {
+    d->Add(root, "", "a job file must be a YAML mapping");
+    d->ThrowIfAny();
+  }
+  for (const std::string& raw : overrides) {
+    Override o = ParseOverride(raw, d);
+    if (!o.path.empty()) ApplyOverride(root, o, d);
+  }
+  return root;
+}
+
+std::vector<std::string> StringListOf(const YAML::Node& node, const std::string& key,
+                                      Diagnostics* d) {
+  std::vector<std::string> out;
+  if (!node.IsDefined() || node.IsNull()) return out;
+  if (node.IsScalar()) return {node.Scalar()};
+  if (!node.IsSequence()) {
+    d->Add(node, key, "expected a list");
+    return out;
+  }
+  for (size_t i = 0; i < node.size(); ++i) {
+    if (!node[i].IsScalar()) {
+      d->Add(node[i], key + "[" + std::to_string(i) + "]", "expected a string");
+      continue;
+    }
+    out.push_back(node[i].Scalar());
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> ReadPluginList(const std::string& file,
+                                        const std::vector<std::string>& overrides) {
+  const std::string abs = fs::absolute(file).lexically_normal().string();
+  Diagnostics d(abs);
+  YAML::Node root = LoadYaml(abs, overrides, &d);
+  std::vector<std::string> out;
+  YAML::Node plugins = root["plugins"];
+  for (const std::string& p : StringListOf(plugins, "plugins", &d)) {
+    out.push_back(PathValue(plugins, p, fs::path(abs).parent_path().string()));
+  }
+  d.ThrowIfAny();
+  return out;
+}
+
+JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
+                        const StageRegistry& registry) {
+  JobConfig job;
+  job.file = fs::absolute(file).lexically_normal().string();
+  job.base_dir = fs::path(job.file).parent_path().string();
+  Diagnostics d(job.file);
+  YAML::Node root = LoadYaml(job.file, overrides, &d);
+  CheckKeys(root, kTopLevelKeys, "", &d);
+
+  job.name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar()
+                                                     : fs::path(job.file).stem().string();
+
+  // corpus
+  {
+    YAML::Node n = root["corpus"];
+    if (!n.IsDefined() || !n.IsMap()) {
+      d.Add(n.IsDefined() ? n : root, "corpus", "required mapping (format, path, ...)");
+    }
+    Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", &d);
+    job.corpus.format = p.GetString("format");
+    job.corpus.path = PathValue(n.IsMap() ? n["path"] : YAML::Node(), p.GetString("path"),
+                                job.base_dir);
+    job.corpus.splits = p.GetStringList("splits");
+    job.corpus.speakers = p.GetStringList("speakers");
+    job.corpus.ids = p.GetStringList("ids");
+    job.corpus.exclude_ids = p.GetStringList("exclude_ids");
+    job.corpus.limit = p.GetInt("limit");
+    if (n.IsMap() && job.corpus.path.empty()) {
+      d.Add(n, "corpus.path", "required: the corpus folder");
+    }
+    for (const std::string& s : job.corpus.splits) {
+      if (s != "train" && s != "val" && s != "test" && s != "additional") {
+        d.Add(n["splits"], "corpus.splits", "unknown split '" + s +
+                                                "' (train, val, test, additional)");
+      }
+    }
+  }
+
+  // robot, human, plugins
+  if (YAML::Node r = root["robot"]; r.IsDefined() && !r.IsNull()) {
+    if (!r.IsScalar()) {
+      d.Add(r, "robot", "expected the path of a robot.yaml");
+    } else {
+      job.robot = PathValue(r, r.Scalar(), job.base_dir);
+      if (!fs::exists(job.robot)) d.Add(r, "robot", "file not found: " + job.robot);
+    }
+  }
+  if (YAML::Node h = root["human"]; h.IsDefined() && !h.IsNull()) {
+    if (!h.IsMap()) {
+      d.Add(h, "human", "expected a mapping");
+    } else {
+      CheckKeys(h, kHumanKeys, "human", &d);
+      if (YAML::Node bm = h["body_model"]; bm.IsDefined() && bm.IsScalar() && !bm.Scalar().empty()) {
+        job.body_model = PathValue(bm, bm.Scalar(), job.base_dir);
+        if (!fs::exists(job.body_model)) {
+          d.Add(bm, "human.body_model", "file not found: " + job.body_model);
+        }
+      }
+    }
+  }
+  {
+    YAML::Node pl = root["plugins"];
+    for (const std::string& p : StringListOf(pl, "plugins", &d)) {
+      job.plugins.push_back(PathValue(pl, p, job.base_dir));
+    }
+  }
+
+  // stages
+  std::vector<StageConfig> written;
+  {
+    YAML::Node s = root["stages"];
+    if (!s.IsDefined() || !s.IsSequence() || s.size() == 0) {
+      d.Add(s.IsDefined() ? s : root, "stages", "required: a non-empty list of stages");
+    } else {
+      std::set<std::string> ids;
+      for (size_t i = 0; i < s.size(); ++i) {
+        YAML::Node e = s[i];
+        const std::string where = "stages[" + std::to_string(i) + "]";
+        if (e.IsScalar()) {  // shorthand: "- load"
+          YAML::Node m(YAML::NodeType::Map);
+          m["stage"] = e.Scalar();
+          e = m;
+        }
+        if (!e.IsMap() || !e["stage"] || !e["stage"].IsScalar()) {
+          d.Add(s[i], where, "expected a mapping with 'stage: <name>'");
+          continue;
+        }
+        CheckKeys(e, kStageKeys, where, &d);
+        StageConfig sc;
+        sc.stage = e["stage"].Scalar();
+        sc.id = e["id"] && e["id"].IsScalar() ? e["id"].Scalar() : sc.stage;
+        sc.line = s[i].Mark().is_null() ? 0 : s[i].Mark().line + 1;
+        const std::string label = where + " (" + sc.id + ")";
+        const StageInfo* info = registry.Find(sc.stage);
+        if (info == nullptr) {
+          std::string known;
+          for (const auto& n : registry.Names()) known += (known.empty() ? "" : ", ") + n;
+          d.Add(e["stage"], label + ".stage", "unknown stage '" + sc.stage + "' (known: " +
+                                                  known + "; plug-ins add more)");
+          continue;
+        }
+        if (!ids.insert(sc.id).second) {
+          d.Add(e, label + ".id", "duplicate stage id '" + sc.id + "' (give one an id:)");
+        }
+        if (e["needs"]) {
+          sc.needs = StringListOf(e["needs"], label + ".needs", &d);
+        } else if (!info->default_needs.empty()) {
+          sc.needs = info->default_needs;
+        } else if (!written.empty()) {
+          sc.needs = {written.back().id};
+        }
+        sc.params = ResolveParams(info->params, e["params"], label + ".params", &d);
+        written.push_back(std::move(sc));
+      }
+    }
+  }
+  if (d.empty()) {
+    try {
+      job.stages = OrderStages(written);
+    } catch (const Error& e) {
+      d.Add(root["stages"], "stages", e.what());
+    }
+  }
+
+  // output, run
+  {
+    YAML::Node n = root["output"];
+    Params p = ResolveParams(OutputDecls(), n, "output", &d);
+    job.output.dir = PathValue(n.IsMap() ? n["dir"] : YAML::Node(), p.GetString("dir"),
+                               job.base_dir);
+    job.output.shard_max_bytes =
+        static_cast<int64_t>(p.GetDouble("shard_max_mb") * 1024.0 * 1024.0);
+    job.output.shard_max_samples = p.GetInt("shard_max_samples");
+    job.output.write_audio = p.GetBool("write_audio");
+    job.output.reports = p.GetBool("reports");
+    job.output.gmr_export = p.GetBool("gmr_export");
+  }
+  {
+    Params p = ResolveParams(RunDecls(), root["run"], "run", &d);
+    job.run.threads = p.GetInt("threads");
+    job.run.progress = p.GetString("progress");
+  }
+  d.ThrowIfAny();
+  return job;
+}
+
+nlohmann::json JobConfig::SemanticJson() const {
+  nlohmann::json j;
+  j["corpus"] = {{"format", corpus.format},       {"path", corpus.path},
+                 {"splits", corpus.splits},       {"speakers", corpus.speakers},
+                 {"ids", corpus.ids},             {"exclude_ids", corpus.exclude_ids},
+                 {"limit", corpus.limit}};
+  j["robot"] = robot;
+  j["body_model"] = body_model;
+  j["plugins"] = plugins;
+  nlohmann::json stages_json = nlohmann::json::array();
+  for (const StageConfig& s : stages) {
+    nlohmann::json params = nlohmann::json::object();
+    for (const auto& [k, v] : s.params.values()) params[k] = FormatParamValue(v);
+    stages_json.push_back({{"id", s.id}, {"stage", s.stage}, {"needs", s.needs},
+                           {"params", params}});
+  }
+  j["stages"] = stages_json;
+  j["output"] = {{"shard_max_bytes", output.shard_max_bytes},
+                 {"shard_max_samples", output.shard_max_samples},
+                 {"write_audio", output.write_audio},
+                 {"reports", output.reports},
+                 {"gmr_export", output.gmr_export}};
+  return j;
+}
+
+std::string JobConfig::Hash() const { return io::Sha256Hex(SemanticJson().dump()); }
+
+}  // namespace ikeer::curation

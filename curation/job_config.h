@@ -1,0 +1,100 @@
+// A job file (YAML), fully validated: corpus, robot, stages and their parameters, outputs.
+//
+// Loading checks everything before any sequence is touched — unknown keys, wrong types, values
+// out of range, unknown stages, missing `needs`, cycles — and reports every problem with file,
+// line and key (ConfigError). `--set key.path=value` overrides are applied to the YAML tree first
+// and validated like the file. Relative paths in the file resolve against the file's folder;
+// relative paths given with --set resolve against the working directory.
+//
+// Layout (every key optional unless marked; `ikeer stages` lists stage parameters):
+//
+//   name: demo
+//   corpus:   {format: beat2, path: <required>, splits: [...], speakers: [...], ids: [globs],
+//              exclude_ids: [globs], limit: 0}
+//   robot: robots/unitree_g1_29dof/robot.yaml
+//   human:    {body_model: ""}               # SMPL-X .npz; empty = built-in neutral skeleton
+//   plugins:  [path/to/libmy_plugin.so]
+//   stages:
+//     - stage: human_plausibility             # registry name (required)
+//       id: plausibility                      # optional, defaults to the stage name
+//       needs: [load]                         # optional; default: the stage written before it
+//       params: {max_float_s: 1.0}
+//   output:   {dir: out/demo, shard_max_mb: 256, shard_max_samples: 0, write_audio: true,
+//              reports: true, gmr_export: false}
+//   run:      {threads: 0, progress: auto}
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "curation/core/params.h"
+#include "curation/core/stage_registry.h"
+
+namespace ikeer::curation {
+
+struct StageConfig {
+  std::string id;     // unique within the job
+  std::string stage;  // registry name
+  std::vector<std::string> needs;
+  Params params;
+  int line = 0;       // where it was written (for messages)
+};
+
+struct CorpusConfig {
+  std::string format;  // "beat2"
+  std::string path;    // absolute
+  std::vector<std::string> splits;
+  std::vector<std::string> speakers;  // ids ("2") or names ("scott")
+  std::vector<std::string> ids;       // glob patterns on sequence ids
+  std::vector<std::string> exclude_ids;
+  int64_t limit = 0;                  // 0 = no limit (after selection, in id order)
+};
+
+struct OutputConfig {
+  std::string dir;  // absolute; may be overridden by --out
+  int64_t shard_max_bytes = 256ll << 20;
+  int64_t shard_max_samples = 0;  // 0 = no limit
+  bool write_audio = true;
+  bool reports = true;
+  bool gmr_export = false;
+};
+
+struct RunConfig {
+  int64_t threads = 0;  // 0 = all cores
+  std::string progress = "auto";
+};
+
+struct JobConfig {
+  std::string file;      // absolute path of the job file
+  std::string base_dir;  // its folder
+  std::string name;
+  CorpusConfig corpus;
+  std::string robot;       // absolute path of robot.yaml, or empty
+  std::string body_model;  // absolute path of an SMPL-X model .npz, or empty
+  std::vector<std::string> plugins;  // absolute paths
+  std::vector<StageConfig> stages;   // in execution (topological) order
+  OutputConfig output;
+  RunConfig run;
+
+  // The settings that decide what the outputs contain (everything but output.dir, threads,
+  // progress), as canonical JSON; its SHA-256 is the config hash a resume must match.
+  nlohmann::json SemanticJson() const;
+  std::string Hash() const;
+};
+
+// Parses `file` with `overrides` ("key.path=value") applied, resolving stages against
+// `registry` (plug-ins must already be loaded: see LoadJobPlugins). Throws ConfigError.
+JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
+                        const StageRegistry& registry);
+
+// Reads only the `plugins:` list (with overrides) so they can be loaded before validation.
+std::vector<std::string> ReadPluginList(const std::string& file,
+                                        const std::vector<std::string>& overrides);
+
+// The declared keys of the fixed sections, for docs and `ikeer stages --config-keys`.
+const ParamDecls& CorpusDecls();
+const ParamDecls& OutputDecls();
+const ParamDecls& RunDecls();
+
+}  // namespace ikeer::curation

@@ -1,0 +1,516 @@
+#include "curation/runner.h"
+
+#include <omp.h>
+
+#include <Eigen/Core>
+#include <chrono>
+#include <condition_variable>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "curation/core/diagnostics.h"
+#include "curation/core/plugin.h"
+#include "curation/job_config.h"
+#include "curation/ledger.h"
+#include "curation/progress.h"
+#include "curation/run_layout.h"
+#include "curation/run_outputs.h"
+#include "curation/sample_encoder.h"
+#include "curation/shard_writer.h"
+#include "io/beat2_corpus.h"
+#include "io/hash.h"
+#include "retarget/robot_description.h"
+#include "retarget/smplx_body_model.h"
+
+namespace ikeer::curation {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string UtcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// The run log: timestamped lines in OUT/logs/task-NNN.log (appended across resumes).
+class RunLog {
+ public:
+  explicit RunLog(const fs::path& path) {
+    fs::create_directories(path.parent_path());
+    out_.open(path, std::ios::app);
+  }
+  void Line(const std::string& text) {
+    std::lock_guard<std::mutex> lock(mu_);
+    out_ << UtcNow() << " " << text << "\n";
+    out_.flush();
+  }
+
+ private:
+  std::mutex mu_;
+  std::ofstream out_;
+};
+
+std::string RobotHash(const retarget::RobotDescription& robot) {
+  return io::Sha256Hex(io::Sha256FileHex(robot.yaml_path.string()) +
+                       io::Sha256FileHex(robot.urdf_path.string()));
+}
+
+// Flattens nested JSON into "a.b[2].c" -> value, to say what changed between two configs.
+void Flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+    }
+  } else if (j.is_array() && !j.empty() && (j[0].is_object() || j[0].is_array())) {
+    for (size_t i = 0; i < j.size(); ++i) {
+      Flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
+    }
+  } else {
+    (*out)[prefix] = j.dump();
+  }
+}
+
+std::string DescribeChanges(const json& before, const json& after) {
+  std::map<std::string, std::string> a, b;
+  Flatten(before, "", &a);
+  Flatten(after, "", &b);
+  std::string out;
+  int n = 0;
+  for (const auto& [k, v] : b) {
+    auto it = a.find(k);
+    if (it == a.end()) {
+      out += "\n  " + k + ": (absent) -> " + v;
+      ++n;
+    } else if (it->second != v) {
+      out += "\n  " + k + ": " + it->second + " -> " + v;
+      ++n;
+    }
+    if (n >= 20) break;
+  }
+  for (const auto& [k, v] : a) {
+    if (n >= 20) break;
+    if (!b.count(k)) {
+      out += "\n  " + k + ": " + v + " -> (absent)";
+      ++n;
+    }
+  }
+  return out;
+}
+
+// run.json: written once by the first task to start (atomically, never overwritten unless
+// --restart), checked by every later start.
+void CheckOrWriteRunJson(const RunLayout& layout, const json& info, bool restart) {
+  const fs::path path = layout.run_json();
+  if (fs::exists(path) && !restart) {
+    json old;
+    try {
+      std::ifstream in(path);
+      old = json::parse(in);
+    } catch (const std::exception& e) {
+      throw Error(path.string() + ": unreadable (" + e.what() +
+                  "); use --restart to start this output folder over");
+    }
+    std::string why;
+    for (const char* key : {"ikeer_version", "config_hash", "robot_hash", "num_tasks"}) {
+      if (old.value(key, json()) != info.value(key, json())) {
+        why += std::string("\n ") + key + ": " + old.value(key, json()).dump() + " -> " +
+               info.value(key, json()).dump();
+      }
+    }
+    if (!why.empty()) {
+      const std::string changes = DescribeChanges(old.value("config", json::object()),
+                                                  info.value("config", json::object()));
+      throw ConfigError({{path.string(), 0, "",
+                          "this output folder holds a run with different settings; refusing to "
+                          "resume into it (use --restart to start over, or another --out):" +
+                              why + (changes.empty() ? "" : "\n changed settings:" + changes)}});
+    }
+    return;
+  }
+  WriteFileAtomic(path, info.dump(2) + "\n");
+}
+
+void ClearTask(const RunLayout& layout, int task) {
+  std::error_code ec;
+  fs::remove(layout.ledger(task), ec);
+  fs::remove(layout.ledger(task).string() + "-wal", ec);
+  fs::remove(layout.ledger(task).string() + "-shm", ec);
+  fs::remove_all(layout.task_dir(task), ec);
+  if (fs::exists(layout.shards_dir())) {
+    char tag[16];
+    std::snprintf(tag, sizeof(tag), "-%03d-", task);
+    for (const auto& e : fs::directory_iterator(layout.shards_dir())) {
+      const std::string name = e.path().filename().string();
+      if (name.find(tag) != std::string::npos) fs::remove(e.path(), ec);
+    }
+  }
+}
+
+// One finished sequence waiting in the reorder window.
+struct Finished {
+  io::SequenceRef ref;
+  EncodedSequence encoded;
+  json trace;
+  int64_t frames = 0;
+};
+
+json StageTrace(const Sequence& seq) {
+  json trace = json::array();
+  for (const StageOutcome& o : seq.outcomes) {
+    json t = {{"stage", o.stage}, {"decision", DecisionName(o.decision)}, {"seconds", o.seconds}};
+    if (!o.reason.empty()) t["reason"] = o.reason;
+    trace.push_back(t);
+  }
+  return trace;
+}
+
+}  // namespace
+
+void LoadJobPlugins(const std::string& config_file, const std::vector<std::string>& overrides,
+                    StageRegistry* registry) {
+  const std::vector<std::string> plugins = ReadPluginList(config_file, overrides);
+  if (plugins.empty()) return;
+  PluginContext context;
+  context.stages = registry;
+  try {
+    LoadPlugins(plugins, "", &context);
+  } catch (const Error& e) {
+    throw ConfigError({{fs::absolute(config_file).string(), 0, "plugins", e.what()}});
+  }
+}
+
+RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
+  const auto t_start = std::chrono::steady_clock::now();
+  LoadJobPlugins(options.config_file, options.overrides, registry);
+  const JobConfig job = LoadJobConfig(options.config_file, options.overrides, *registry);
+
+  // ---- where and which part ------------------------------------------------------------
+  std::string out = options.out_dir.empty() ? job.output.dir
+                                            : fs::absolute(options.out_dir).lexically_normal().string();
+  if (out.empty()) {
+    throw ConfigError({{job.file, 0, "output.dir", "no output folder: set output.dir or --out"}});
+  }
+  if (options.num_tasks < 1 || options.task < 0 || options.task >= options.num_tasks) {
+    throw ConfigError({{"", 0, "--shard", "task " + std::to_string(options.task) + " of " +
+                                              std::to_string(options.num_tasks) +
+                                              " is not a valid I/N (0 <= I < N)"}});
+  }
+  const RunLayout layout{out};
+  const int task = options.task;
+
+  // ---- shared, read-only resources -------------------------------------------------------
+  JobResources resources;
+  resources.config_dir = job.base_dir;
+  resources.output_dir = out;
+  resources.cache_dir = (fs::path(out) / "cache").string();
+  if (!job.robot.empty()) {
+    try {
+      auto robot = std::make_shared<retarget::RobotDescription>(
+          retarget::LoadRobotDescription(job.robot));
+      resources.robot_hash = RobotHash(*robot);
+      resources.robot = robot;
+    } catch (const Error& e) {
+      throw ConfigError({{job.file, 0, "robot", e.what()}});
+    }
+  }
+  if (!job.body_model.empty()) {
+    try {
+      resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
+          retarget::SmplxBodyModel::Load(job.body_model));
+    } catch (const Error& e) {
+      throw ConfigError({{job.file, 0, "human.body_model", e.what()}});
+    }
+  }
+
+  // ---- the corpus, this task's part of it ------------------------------------------------
+  io::Beat2Corpus corpus;
+  try {
+    corpus = io::Beat2Corpus::Open(job.corpus.path);
+  } catch (const Error& e) {
+    throw ConfigError({{job.file, 0, "corpus.path", e.what()}});
+  }
+  io::CorpusSelection selection{job.corpus.splits, job.corpus.speakers, job.corpus.ids,
+                                job.corpus.exclude_ids, job.corpus.limit};
+  std::vector<io::SequenceRef> refs;
+  for (io::SequenceRef& r : corpus.Select(selection)) {
+    if (io::ShardOf(r.id, options.num_tasks) == task) refs.push_back(std::move(r));
+  }
+
+  // ---- run.json, ledger, leftovers of a killed run ---------------------------------------
+  fs::create_directories(layout.root);
+  const std::string config_hash = job.Hash();
+  json run_info = {{"ikeer_version", IKEER_VERSION},
+                   {"config_hash", config_hash},
+                   {"robot_hash", resources.robot_hash},
+                   {"num_tasks", options.num_tasks},
+                   {"job_file", job.file},
+                   {"job_name", job.name},
+                   {"config", job.SemanticJson()}};
+  if (options.restart) ClearTask(layout, task);
+  CheckOrWriteRunJson(layout, run_info, options.restart);
+
+  fs::create_directories(layout.ledger_dir());
+  Ledger ledger(layout.ledger(task));
+  if (auto h = ledger.GetMeta("config_hash"); h && *h != config_hash) {
+    throw ConfigError({{layout.ledger(task).string(), 0, "",
+                        "ledger belongs to another config (hash " + *h +
+                            "); use --restart"}});
+  }
+  ledger.SetMeta("config_hash", config_hash);
+  ledger.SetMeta("task", std::to_string(task));
+  ledger.SetMeta("num_tasks", std::to_string(options.num_tasks));
+  {
+    std::vector<PendingSequence> pending;
+    for (const auto& r : refs) pending.push_back({r.id, r.split});
+    ledger.RegisterPending(pending);
+  }
+  if (options.retry_failed) ledger.RequeueFailed();
+  std::set<std::string> splits;
+  for (const auto& r : refs) splits.insert(r.split);
+  const std::set<std::string> committed_shards = ledger.KeptShards();
+  fs::create_directories(layout.shards_dir());
+  for (const std::string& split : splits) {
+    ShardWriter::RemoveStaleTemporaries(layout.shards_dir(), split, task);
+    ShardWriter::RemoveOrphanShards(layout.shards_dir(), split, task, committed_shards);
+  }
+
+  std::vector<io::SequenceRef> todo;
+  {
+    const std::vector<std::string> pending_ids = ledger.Pending();
+    const std::set<std::string> pending(pending_ids.begin(), pending_ids.end());
+    for (const auto& r : refs) {
+      if (pending.count(r.id)) todo.push_back(r);
+    }
+  }
+
+  RunSummary summary;
+  summary.out_dir = out;
+  summary.task = task;
+  summary.num_tasks = options.num_tasks;
+  summary.selected = static_cast<int64_t>(refs.size());
+  summary.already_done = summary.selected - static_cast<int64_t>(todo.size());
+
+  RunLog log(layout.log(task));
+  log.Line("start job=" + job.name + " config=" + job.file + " config_hash=" + config_hash +
+           " task=" + std::to_string(task) + "/" + std::to_string(options.num_tasks) +
+           " selected=" + std::to_string(refs.size()) + " todo=" + std::to_string(todo.size()));
+
+  // ---- process in parallel, commit in order ----------------------------------------------
+  EncodeContext ectx;
+  ectx.config_hash = config_hash;
+  ectx.robot_hash = resources.robot_hash;
+  if (resources.robot) {
+    ectx.robot_name = resources.robot->name;
+    ectx.joint_names = resources.robot->joint_names;
+  }
+  ectx.corpus_root = corpus.root();
+  ectx.write_audio = job.output.write_audio;
+
+  int threads = options.threads >= 0 ? options.threads : static_cast<int>(job.run.threads);
+  if (threads <= 0) threads = omp_get_num_procs();
+  threads = std::max(1, std::min<int>(threads, std::max<size_t>(1, todo.size())));
+  Eigen::setNbThreads(1);  // parallelism is across sequences; each worker is single-threaded
+
+  ShardLimits limits;
+  limits.max_bytes = static_cast<uint64_t>(job.output.shard_max_bytes);
+  limits.max_samples = job.output.shard_max_samples;
+  std::map<std::string, std::unique_ptr<ShardWriter>> writers;
+  // Kept sequences whose samples sit in a shard that is not finished yet: key -> waiting row.
+  std::map<std::string, KeptSequence> waiting;
+  std::map<std::string, std::string> waiting_id_of_key;
+
+  Progress progress(Progress::ParseMode(options.progress.empty() ? job.run.progress
+                                                                 : options.progress),
+                    summary.selected, summary.already_done);
+  int64_t done = 0, frames_done = 0, kept = 0, dropped = 0, failed = 0;
+
+  auto commit_finished_shard = [&](const FinishedShard& shard) {
+    std::vector<KeptSequence> rows;
+    for (const std::string& key : shard.keys) {
+      auto it = waiting.find(key);
+      if (it == waiting.end()) continue;
+      json payload = json::parse(it->second.row_json);
+      for (json& s : payload["row"]["samples"]) {
+        if (s.value("key", "") == key) s["shard"] = shard.name;
+      }
+      it->second.row_json = payload.dump();
+      rows.push_back(std::move(it->second));
+      waiting.erase(it);
+    }
+    ledger.CommitKept(shard.name, rows);
+  };
+
+  auto commit = [&](Finished& f) {
+    const std::string report_path = layout.report(f.ref.id).string();
+    if (job.output.reports) WriteFileAtomic(report_path, f.encoded.report.dump(1) + "\n");
+    const Decision d = f.encoded.decision;
+    if (d == Decision::kKeep) {
+      ++kept;
+      KeptSequence row{f.ref.id, LedgerPayload(f.encoded.row, f.trace).dump(), f.frames};
+      if (f.encoded.samples.empty()) {
+        ledger.CommitKept("", {row});
+      } else {
+        // The sequence's ledger row waits for the shard that holds its last sample.
+        auto& writer = writers[f.ref.split];
+        if (!writer) {
+          writer = std::make_unique<ShardWriter>(
+              layout.shards_dir(), f.ref.split, task,
+              ShardWriter::NextShardIndex(layout.shards_dir(), f.ref.split, task), limits);
+        }
+        const std::string last_key = f.encoded.samples.back().key;
+        waiting.emplace(last_key, std::move(row));
+        for (size_t k = 0; k < f.encoded.samples.size(); ++k) {
+          for (const FinishedShard& s : writer->Add(f.encoded.samples[k])) {
+            commit_finished_shard(s);
+          }
+        }
+      }
+    } else {
+      d == Decision::kDrop ? ++dropped : ++failed;
+      const StageOutcome* rej = nullptr;
+      RejectedSequence row;
+      row.id = f.ref.id;
+      row.state = d == Decision::kDrop ? SequenceState::kDropped : SequenceState::kFailed;
+      row.stage = f.encoded.row.value("stage", "");
+      row.reason = f.encoded.row.value("reason", "");
+      if (row.reason.empty()) row.reason = "unspecified";
+      row.message = f.encoded.row.value("details", "");
+      row.row_json = LedgerPayload(f.encoded.row, f.trace).dump();
+      row.frames = f.frames;
+      (void)rej;
+      ledger.CommitRejected(row);
+      log.Line(std::string(d == Decision::kDrop ? "drop " : "FAIL ") + f.ref.id + " stage=" +
+               row.stage + " reason=" + row.reason + " " + row.message);
+    }
+    ++done;
+    frames_done += f.frames;
+    progress.Update(done, frames_done, kept, dropped, failed);
+  };
+
+  std::mutex mu;
+  std::condition_variable cv;
+  size_t next_fetch = 0, next_commit = 0;
+  std::map<size_t, Finished> ready;
+  const size_t window = 2 * static_cast<size_t>(threads) + 2;
+  std::exception_ptr error;
+  bool stop = false;
+  const size_t n = todo.size();
+  const int64_t stop_after = options.stop_after;
+
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<std::unique_ptr<Stage>> stages;
+    try {
+      for (const StageConfig& sc : job.stages) {
+        stages.push_back(registry->Find(sc.stage)->create(sc.params, resources));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      stop = true;
+      cv.notify_all();
+    }
+    while (true) {
+      size_t i;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&] { return stop || next_fetch >= n || next_fetch < next_commit + window; });
+        if (stop || next_fetch >= n) break;
+        i = next_fetch++;
+      }
+      Finished f;
+      f.ref = todo[i];
+      {
+        Sequence seq;
+        seq.ref = todo[i];
+        for (size_t k = 0; k < stages.size(); ++k) {
+          StageOutcome o;
+          o.stage = job.stages[k].id;
+          const auto t0 = std::chrono::steady_clock::now();
+          StageResult r;
+          try {
+            r = stages[k]->Process(seq);
+          } catch (const Error& e) {
+            r = StageResult::Fail("error", e.what());
+          } catch (const std::exception& e) {
+            r = StageResult::Fail("internal_error", std::string("unexpected: ") + e.what());
+          }
+          o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          o.decision = r.decision;
+          o.reason = std::move(r.reason);
+          o.details = std::move(r.details);
+          o.metrics = std::move(r.metrics);
+          seq.outcomes.push_back(std::move(o));
+          if (seq.outcomes.back().decision != Decision::kKeep) break;
+        }
+        f.frames = seq.frames();
+        f.trace = StageTrace(seq);
+        try {
+          f.encoded = EncodeSequence(seq, ectx);
+        } catch (const std::exception& e) {
+          // Encoding a broken record must not take the job down: record it as a failure.
+          seq.outcomes.push_back({"encode", Decision::kFail, "encode_error", e.what(), {}, 0});
+          f.encoded = EncodeSequence(seq, ectx);
+        }
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        ready.emplace(i, std::move(f));
+        try {
+          while (!stop && !ready.empty() && ready.begin()->first == next_commit) {
+            auto node = ready.extract(ready.begin());
+            commit(node.mapped());
+            ++next_commit;
+            if (stop_after > 0 && static_cast<int64_t>(next_commit) >= stop_after) stop = true;
+          }
+        } catch (...) {
+          if (!error) error = std::current_exception();
+          stop = true;
+        }
+        cv.notify_all();
+      }
+    }
+  }
+  if (error) std::rethrow_exception(error);
+
+  const bool simulated_kill = stop_after > 0 && static_cast<int64_t>(next_commit) >= stop_after &&
+                              next_commit < n;
+  if (!simulated_kill) {
+    for (auto& [split, writer] : writers) {
+      if (auto s = writer->FinishShard()) commit_finished_shard(*s);
+    }
+  }
+  progress.Finish();
+
+  // ---- listings --------------------------------------------------------------------------
+  WriteTaskOutputs(layout, ledger, task);
+  TaskStatus st = ReadTaskStatus(layout, task);
+  summary.kept = st.kept;
+  summary.dropped = st.dropped;
+  summary.failed = st.failed;
+  summary.pending = st.pending;
+  summary.processed = done;
+  summary.frames = frames_done;
+  if (options.num_tasks == 1 && st.pending == 0) {
+    MergeRun(layout, 1);
+    summary.merged = true;
+  }
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  log.Line("end processed=" + std::to_string(done) + " kept=" + std::to_string(st.kept) +
+           " dropped=" + std::to_string(st.dropped) + " failed=" + std::to_string(st.failed) +
+           " pending=" + std::to_string(st.pending));
+  return summary;
+}
+
+}  // namespace ikeer::curation

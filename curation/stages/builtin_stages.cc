@@ -1,0 +1,13 @@
+#include "curation/stages/builtin_stages.h"
+
+#include "curation/stages/load_stage.h"
+#include "retarget/stages/human_fk_stage.h"
+
+namespace ikeer::curation {
+
+void RegisterBuiltinStages(StageRegistry* registry) {
+  registry->Register(LoadStageInfo());
+  registry->Register(retarget::HumanFkStageInfo());
+}
+
+}  // namespace ikeer::curation

@@ -1,0 +1,91 @@
+#include "curation/stages/load_stage.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "io/audio_features.h"
+#include "io/beat2_corpus.h"
+#include "io/hash.h"
+
+namespace ikeer::curation {
+namespace {
+
+class LoadStage : public Stage {
+ public:
+  explicit LoadStage(const Params& p)
+      : drop_missing_audio_(p.GetString("missing_audio") == "drop") {
+    mel_.n_fft = static_cast<int>(p.GetInt("n_fft"));
+    mel_.win_length = mel_.n_fft;
+    mel_.n_mels = 80;
+    mel_.fmin = p.GetDouble("fmin");
+    mel_.fmax = p.GetDouble("fmax");
+  }
+
+  StageResult Process(Sequence& seq) override {
+    Metrics m;
+    try {
+      seq.source_hash = io::Sha256FileHex(seq.ref.motion_path);
+      seq.motion = io::Beat2Corpus::LoadMotion(seq.ref.motion_path);
+    } catch (const io::MotionShapeError& e) {
+      return StageResult::Drop("shape_mismatch", e.what());
+    } catch (const Error& e) {
+      return StageResult::Fail("unreadable_motion", e.what());
+    }
+    const int T = seq.motion->frames();
+    const double fps = seq.motion->fps;
+    m["frames"] = T;
+    m["fps"] = fps;
+    m["duration_s"] = T / fps;
+
+    io::Audio audio;
+    std::string audio_problem;
+    if (!std::filesystem::exists(seq.ref.audio_path)) {
+      audio_problem = seq.ref.audio_path + ": audio file not found";
+    } else {
+      try {
+        audio = io::Beat2Corpus::LoadAudio(seq.ref.audio_path);
+      } catch (const Error& e) {
+        audio_problem = e.what();
+      }
+    }
+    seq.has_audio = audio_problem.empty();
+    m["has_audio"] = seq.has_audio ? 1 : 0;
+    if (!seq.has_audio && drop_missing_audio_) {
+      return StageResult::Drop("audio_missing", audio_problem, m);
+    }
+    seq.audio_source_s = audio.duration_s();
+    m["audio_s"] = seq.audio_source_s;
+    io::AudioSpan span = io::AudioForMotion(audio, T, fps);
+    seq.audio = std::move(span.audio);
+    seq.audio_overlap_s = seq.has_audio ? span.overlap_s : 0.0;
+    m["audio_overlap_s"] = seq.audio_overlap_s;
+    const io::FeatureMatrix power = io::MelPowerAtFrames(seq.audio, T, fps, mel_);
+    seq.log_mel = io::LogMel(power);
+    seq.audio_energy = io::EnergyEnvelope(power);
+    StageResult r = StageResult::Keep(std::move(m));
+    if (!audio_problem.empty()) r.details = audio_problem;
+    return r;
+  }
+
+ private:
+  const bool drop_missing_audio_;
+  io::MelParams mel_;
+};
+
+}  // namespace
+
+StageInfo LoadStageInfo() {
+  ParamDecls d;
+  d.String("missing_audio", "mark",
+           "missing/unreadable audio: 'mark' it for the plausibility filter, or 'drop' here",
+           {"mark", "drop"})
+      .Int("n_fft", 1024, 64, 16384, "STFT size of the log-mel features (samples at 16 kHz)")
+      .Double("fmin", 0.0, 0.0, 8000.0, "lowest mel band edge (Hz)")
+      .Double("fmax", 8000.0, 100.0, 8000.0, "highest mel band edge (Hz)");
+  return {"load",
+          "decode motion (.npz) and audio (.wav), align them by time, compute log-mel and E_a",
+          std::move(d),
+          [](const Params& p, const JobResources&) { return std::make_unique<LoadStage>(p); }};
+}
+
+}  // namespace ikeer::curation

@@ -1,0 +1,178 @@
+#include "retarget/robot_description.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <unordered_set>
+
+#include "io/error.h"
+
+namespace ikeer::retarget {
+namespace {
+
+// Reads robot.yaml with every failure reported as "<file>: <key>: <problem>".
+class YamlReader {
+ public:
+  explicit YamlReader(std::filesystem::path path) : path_(std::move(path)) {}
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
+    throw Error("robot description " + path_.string() + ": " + key + ": " + problem);
+  }
+
+  YAML::Node Load() const {
+    try {
+      return YAML::LoadFile(path_.string());
+    } catch (const YAML::BadFile&) {
+      throw Error("robot description " + path_.string() + ": cannot open the file");
+    } catch (const YAML::Exception& e) {
+      throw Error("robot description " + path_.string() + ": not valid YAML: " + e.what());
+    }
+  }
+
+  void CheckKeys(const YAML::Node& map, const std::string& where,
+                 const std::set<std::string>& allowed) const {
+    if (!map.IsMap()) Fail(where, "must be a mapping");
+    for (const auto& entry : map) {
+      const std::string key = entry.first.as<std::string>();
+      if (allowed.count(key) == 0) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(where.empty() ? key : where + "." + key, "unknown key (allowed: " + list + ")");
+      }
+    }
+  }
+
+  YAML::Node Require(const YAML::Node& map, const std::string& where,
+                     const std::string& key) const {
+    const YAML::Node node = map[key];
+    if (!node) Fail(where.empty() ? key : where + "." + key, "missing");
+    return node;
+  }
+
+  std::string String(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(key, "must be a string");
+    const std::string s = node.as<std::string>();
+    if (s.empty()) Fail(key, "must not be empty");
+    return s;
+  }
+
+  Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 3) Fail(key, "must be a list of 3 numbers");
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) {
+      try {
+        v(i) = node[i].as<double>();
+      } catch (const YAML::Exception&) {
+        Fail(key + "[" + std::to_string(i) + "]", "must be a number");
+      }
+    }
+    return v;
+  }
+
+  std::vector<std::string> StringList(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence()) Fail(key, "must be a list of names");
+    std::vector<std::string> out;
+    for (size_t i = 0; i < node.size(); ++i) {
+      out.push_back(String(node[i], key + "[" + std::to_string(i) + "]"));
+    }
+    return out;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace
+
+const FootDescription& RobotDescription::foot(const std::string& foot_name) const {
+  for (const FootDescription& f : feet) {
+    if (f.name == foot_name) return f;
+  }
+  throw Error("robot description " + yaml_path.string() + ": no foot '" + foot_name +
+              "' under feet");
+}
+
+RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml) {
+  const YamlReader reader(robot_yaml);
+  const YAML::Node root = reader.Load();
+  if (!root.IsMap()) reader.Fail("(top level)", "must be a mapping");
+  reader.CheckKeys(root, "", {"name", "urdf", "root_link", "joints", "points", "feet"});
+
+  RobotDescription d;
+  d.yaml_path = robot_yaml;
+  d.name = reader.String(reader.Require(root, "", "name"), "name");
+  const std::filesystem::path urdf = reader.String(reader.Require(root, "", "urdf"), "urdf");
+  d.urdf_path = urdf.is_absolute() ? urdf : robot_yaml.parent_path() / urdf;
+  d.root_link = reader.String(reader.Require(root, "", "root_link"), "root_link");
+  d.joint_names = reader.StringList(reader.Require(root, "", "joints"), "joints");
+  if (d.joint_names.empty()) reader.Fail("joints", "must list the robot's movable joints");
+
+  if (const YAML::Node points = root["points"]) {
+    if (!points.IsMap()) reader.Fail("points", "must be a mapping of point name -> {link, p}");
+    for (const auto& entry : points) {
+      const std::string name = entry.first.as<std::string>();
+      const std::string key = "points." + name;
+      reader.CheckKeys(entry.second, key, {"link", "p"});
+      NamedPoint p;
+      p.name = name;
+      p.link = reader.String(reader.Require(entry.second, key, "link"), key + ".link");
+      p.p_LP = reader.Vector3(reader.Require(entry.second, key, "p"), key + ".p");
+      d.points.push_back(p);
+    }
+  }
+
+  RobotModelOptions options;
+  options.joint_order = d.joint_names;
+  options.root_link = d.root_link;
+  options.points = d.points;
+  try {
+    d.model = RobotModel::FromUrdfFile(d.urdf_path.string(), options);
+  } catch (const Error& e) {
+    // The model's message names the URDF and the element; say which robot.yaml asked for it.
+    throw Error("robot description " + robot_yaml.string() + ": " + e.what());
+  }
+
+  if (const YAML::Node feet = root["feet"]) {
+    if (!feet.IsMap()) reader.Fail("feet", "must be a mapping of foot name -> {link, ...}");
+    for (const auto& entry : feet) {
+      FootDescription foot;
+      foot.name = entry.first.as<std::string>();
+      const std::string key = "feet." + foot.name;
+      reader.CheckKeys(entry.second, key, {"link", "toe", "heel", "contact_points"});
+      foot.link = reader.String(reader.Require(entry.second, key, "link"), key + ".link");
+      if (!d.model.HasFrame(foot.link)) {
+        reader.Fail(key + ".link",
+                    "link '" + foot.link + "' is not in URDF " + d.urdf_path.string());
+      }
+      foot.frame = d.model.FrameIndex(foot.link);
+      const int foot_body = d.model.frame(foot.frame).body;
+      // Each named point must exist and ride on the foot's body (a typo'd link is caught).
+      auto point_on_foot = [&](const std::string& point_key, const std::string& point) {
+        if (!d.model.HasPoint(point)) {
+          reader.Fail(point_key, "point '" + point + "' is not declared under points");
+        }
+        const int index = d.model.PointIndex(point);
+        if (d.model.point(index).body != foot_body) {
+          reader.Fail(point_key, "point '" + point + "' is on link '" + d.model.point(index).link +
+                                     "', not on the foot link '" + foot.link + "'");
+        }
+        return index;
+      };
+      foot.toe = point_on_foot(
+          key + ".toe", reader.String(reader.Require(entry.second, key, "toe"), key + ".toe"));
+      foot.heel = point_on_foot(
+          key + ".heel", reader.String(reader.Require(entry.second, key, "heel"), key + ".heel"));
+      const std::vector<std::string> contacts = reader.StringList(
+          reader.Require(entry.second, key, "contact_points"), key + ".contact_points");
+      if (contacts.empty()) reader.Fail(key + ".contact_points", "must name at least one point");
+      for (size_t i = 0; i < contacts.size(); ++i) {
+        foot.contact_points.push_back(
+            point_on_foot(key + ".contact_points[" + std::to_string(i) + "]", contacts[i]));
+      }
+      d.feet.push_back(foot);
+    }
+  }
+  return d;
+}
+
+}  // namespace ikeer::retarget
