@@ -89,6 +89,21 @@ ikeer_add_module(ikeer_stages DIRS retarget/stages filters curation/stages
 ikeer_add_module(ikeer_curation DIRS curation EXCLUDE curation/core curation/stages
                  DEPS ikeer_curation_core ikeer_io)
 
+# ikeer_link_whole(TARGET): link every first-party archive whole into an executable, so a
+# plug-in (dlopen'ed, resolving against the executable) may call any public function, not
+# only those the executable happens to use; and export them (ENABLE_EXPORTS).
+function(ikeer_link_whole target)
+  set(archives)
+  foreach(lib ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
+    get_target_property(type ${lib} TYPE)
+    if(type STREQUAL "STATIC_LIBRARY")
+      list(APPEND archives $<TARGET_FILE:${lib}>)
+    endif()
+  endforeach()
+  target_link_options(${target} PRIVATE -Wl,--whole-archive ${archives} -Wl,--no-whole-archive)
+  set_target_properties(${target} PROPERTIES ENABLE_EXPORTS ON)
+endfunction()
+
 add_subdirectory(tools)
 
 if(IKEER_BUILD_TESTS)

@@ -106,20 +106,22 @@ void ApplyOverride(YAML::Node root, const Override& o, Diagnostics* d) {
     if (node.IsSequence()) {
       // Stages are addressed by id (or stage name), or by index.
       YAML::Node found;
+      bool matched = false;
       for (size_t k = 0; k < node.size(); ++k) {
         YAML::Node e = node[k];
         if (std::to_string(k) == seg ||
             (e.IsMap() && ((e["id"] && e["id"].Scalar() == seg) ||
                            (!e["id"] && e["stage"] && e["stage"].Scalar() == seg)))) {
-          found = e;
+          found.reset(e);
+          matched = true;
           break;
         }
       }
-      if (!found.IsDefined()) {
+      if (!matched) {
         d->Add(0, "--set " + o.raw, "no element '" + seg + "' in " + walked);
         return;
       }
-      node = found;
+      node.reset(found);  // yaml-cpp: operator= would overwrite the node's content
       continue;
     }
     if (!node.IsMap() && !node.IsNull()) {
@@ -129,9 +131,9 @@ void ApplyOverride(YAML::Node root, const Override& o, Diagnostics* d) {
     YAML::Node next = node[seg];
     if (!next.IsDefined() || next.IsNull()) {
       node[seg] = YAML::Node(YAML::NodeType::Map);
-      next = node[seg];
+      next.reset(node[seg]);
     }
-    node = next;
+    node.reset(next);
   }
   if (node.IsSequence()) {
     d->Add(0, "--set " + o.raw, "cannot set a key on a list");

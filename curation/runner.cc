@@ -15,6 +15,7 @@
 
 #include "curation/core/diagnostics.h"
 #include "curation/core/plugin.h"
+#include "curation/fault_injection.h"
 #include "curation/job_config.h"
 #include "curation/ledger.h"
 #include "curation/progress.h"
@@ -335,6 +336,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   int64_t done = 0, frames_done = 0, kept = 0, dropped = 0, failed = 0;
 
   auto commit_finished_shard = [&](const FinishedShard& shard) {
+    FaultPoint("shard_renamed");
     std::vector<KeptSequence> rows;
     for (const std::string& key : shard.keys) {
       auto it = waiting.find(key);
@@ -348,6 +350,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       waiting.erase(it);
     }
     ledger.CommitKept(shard.name, rows);
+    FaultPoint("kept_committed");
   };
 
   auto commit = [&](Finished& f) {
@@ -373,6 +376,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
           for (const FinishedShard& s : writer->Add(f.encoded.samples[k])) {
             commit_finished_shard(s);
           }
+          FaultPoint("sample_added");
         }
       }
     } else {
@@ -389,6 +393,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       row.frames = f.frames;
       (void)rej;
       ledger.CommitRejected(row);
+      FaultPoint("rejected_committed");
       log.Line(std::string(d == Decision::kDrop ? "drop " : "FAIL ") + f.ref.id + " stage=" +
                row.stage + " reason=" + row.reason + " " + row.message);
     }

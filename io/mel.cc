@@ -16,6 +16,7 @@ constexpr double kSlaneyHzPerMel = 200.0 / 3.0;
 constexpr double kSlaneyLogHz = 1000.0;
 constexpr double kSlaneyLogMel = kSlaneyLogHz / kSlaneyHzPerMel;  // 15
 const double kSlaneyLogStep = std::log(6.4) / 27.0;
+constexpr double kPi = 3.14159265358979323846;
 
 // numpy.linspace(start, stop, num) including its endpoint handling.
 std::vector<double> Linspace(double start, double stop, int num) {
@@ -91,7 +92,7 @@ MelSpectrogram::MelSpectrogram(int sample_rate, const MelParams& params)
   const int offset = (n_fft - params.win_length) / 2;
   for (int i = 0; i < params.win_length; ++i) {
     window_[static_cast<size_t>(offset + i)] =
-        static_cast<float>(0.5 - 0.5 * std::cos(2.0 * M_PI * i / params.win_length));
+        static_cast<float>(0.5 - 0.5 * std::cos(2.0 * kPi * i / params.win_length));
   }
 
   const Eigen::MatrixXf bank = MelFilterbank(sample_rate, params);

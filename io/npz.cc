@@ -43,7 +43,7 @@ bool EndsWith(std::string_view s, std::string_view suffix) {
 
 // Why libarchive could not open `data` as a zip, in words that help someone with a batch log.
 std::string OpenFailure(std::string_view data, const std::string& name, archive* a) {
-  if (data.empty()) return name + ": empty file, not an .npz archive";
+  if (data.empty()) return name + ": empty file (0 bytes): truncated, or not an .npz archive";
   if (StartsWith(data, "\x93NUMPY")) return name + ": is a single .npy array, not an .npz archive";
   if (StartsWith(data, "PK")) {
     return name +
@@ -54,6 +54,22 @@ std::string OpenFailure(std::string_view data, const std::string& name, archive*
   return name +
          ": not an .npz (zip) archive, or truncated/corrupt (libarchive: " + LibarchiveError(a) +
          ")";
+}
+
+// An archive without members is a lone end-of-central-directory record (np.savez() with no
+// arrays writes one), which libarchive's seekable zip bidder does not recognise.
+bool IsEmptyZip(std::string_view data) {
+  constexpr size_t kEocdSize = 22;
+  if (data.size() < kEocdSize || !StartsWith(data, std::string_view("PK\x05\x06", 4))) {
+    return false;
+  }
+  // Disk numbers, entry counts, directory size and offset: all zero.
+  for (size_t i = 4; i < 20; ++i) {
+    if (data[i] != 0) return false;
+  }
+  const size_t comment = static_cast<unsigned char>(data[20]) |
+                         (static_cast<size_t>(static_cast<unsigned char>(data[21])) << 8);
+  return data.size() == kEocdSize + comment;
 }
 
 // Reads the current member's bytes; a negative status (including ARCHIVE_WARN, which is how
@@ -109,6 +125,7 @@ NpzFile NpzFile::Read(const std::string& path) {
 NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name) {
   NpzFile npz;
   npz.path_ = name;
+  if (IsEmptyZip(data)) return npz;
   std::unique_ptr<archive, ReadDeleter> a(archive_read_new());
   if (!a) throw Error(name + ": cannot allocate a libarchive reader");
   // Seekable mode only: see the header comment for why the streaming reader is not enabled.

@@ -45,8 +45,8 @@ std::vector<double> OnsetStrength(const Audio& audio) {
   const FeatureMatrix power = mel.PowerAtCenters(a.samples.data(), n, centers);
 
   // power_to_db(ref=1, amin=1e-10, top_db=80), floor relative to the maximum over everything.
-  Eigen::MatrixXd db =
-      (power.cast<double>().array().max(kAmin).log10() * 10.0).matrix();  // frames × mels
+  using RowMajorXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajorXd db = (power.cast<double>().array().max(kAmin).log10() * 10.0).matrix();  // T × mels
   const double floor_db = db.maxCoeff() - kTopDb;
   db = db.array().max(floor_db).matrix();
 

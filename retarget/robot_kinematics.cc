@@ -93,12 +93,9 @@ void CenterOfMassJacobian(const RobotModel& model, const RobotData<double>& data
   internal::CheckData(model, data);
   CheckJacobianShape(model, "CenterOfMassJacobian", J);
   J.setZero();
-  const double total = model.total_mass();
-  if (total == 0.0) {  // a massless robot: its "CoM" is the root origin (see CenterOfMass)
-    J.leftCols<kRootColumns>().setIdentity();
-    return;
-  }
   J.leftCols<kRootColumns>().setIdentity();
+  const double total = model.total_mass();
+  if (total == 0.0) return;  // a massless robot: its "CoM" is the root origin (see CenterOfMass)
   const std::vector<RobotModel::Body>& bodies = model.bodies();
   for (int b = 1; b < model.num_bodies(); ++b) {
     if (bodies[b].mass == 0.0) continue;

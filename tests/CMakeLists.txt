@@ -25,6 +25,16 @@ target_compile_definitions(ikeer_test_common PRIVATE
   IKEER_PYTHON="${IKEER_PYTHON}"
   IKEER_BINARY="$<TARGET_FILE:ikeer>")
 
+# Plug-ins the engine tests load (built like a user's plug-in: a MODULE against ikeer's headers,
+# resolving ikeer's symbols from the executable that loads it).
+add_library(ikeer_test_stages_plugin MODULE plugins/test_stages_plugin.cc)
+target_include_directories(ikeer_test_stages_plugin PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ikeer_test_stages_plugin PRIVATE Eigen3::Eigen yaml-cpp ikeer_warnings)
+add_library(ikeer_test_no_entry_plugin MODULE plugins/no_entry_plugin.cc)
+target_compile_definitions(ikeer_test_common PUBLIC
+  IKEER_TEST_STAGES_PLUGIN="$<TARGET_FILE:ikeer_test_stages_plugin>"
+  IKEER_TEST_NO_ENTRY_PLUGIN="$<TARGET_FILE:ikeer_test_no_entry_plugin>")
+
 file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${test_srcs})
   get_filename_component(name ${src} NAME_WE)
@@ -35,7 +45,8 @@ foreach(src ${test_srcs})
   target_link_libraries(${target} PRIVATE ikeer_test_common GTest::gtest_main
                         ${orocos_kdl_LIBRARIES} ikeer_warnings)
   target_include_directories(${target} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-  add_dependencies(${target} ikeer)
+  ikeer_link_whole(${target})
+  add_dependencies(${target} ikeer ikeer_test_stages_plugin ikeer_test_no_entry_plugin)
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()

@@ -170,7 +170,9 @@ TEST(ShardWriterTest, SamplesAreByteIdenticalWhateverTheShardBoundaries) {
     ShardWriter cut(dir / "cut", "val", 0, 7, {});
     for (size_t i = 0; i < samples.size(); ++i) {
       cut.Add(samples[i]);
-      if (i == 2 || i == 3 || i == 8) ASSERT_TRUE(cut.FinishShard().has_value());
+      if (i == 2 || i == 3 || i == 8) {
+        ASSERT_TRUE(cut.FinishShard().has_value());
+      }
     }
     ASSERT_TRUE(cut.FinishShard().has_value());
     EXPECT_EQ(cut.current_index(), 11);
@@ -226,8 +228,12 @@ TEST(ShardWriterTest, RolloverRespectsTheByteLimit) {
       ++next;
     }
     EXPECT_EQ(size, entries + 1024) << f.name;
-    if (f.keys.size() > 1) EXPECT_LE(size, max_bytes) << f.name;
-    if (size > max_bytes) EXPECT_EQ(f.keys.size(), 1u) << f.name;
+    if (f.keys.size() > 1) {
+      EXPECT_LE(size, max_bytes) << f.name;
+    }
+    if (size > max_bytes) {
+      EXPECT_EQ(f.keys.size(), 1u) << f.name;
+    }
     // Greedy: the next shard's first sample would not have fitted into this one.
     if (next < samples.size()) {
       EXPECT_GT(size + UstarSampleBytes(samples[next]), max_bytes) << f.name;
@@ -277,7 +283,7 @@ TEST(ShardWriterTest, SampleLimitFinishesTheShardAsSoonAsItIsFull) {
 TEST(ShardWriterTest, RejectsBadKeysAndMembersButStaysUsable) {
   ScratchDir dir("shard-keys");
   ShardWriter writer(dir.path(), "train", 0, 0);
-  for (const std::string key :
+  for (const std::string& key :
        std::vector<std::string>{"a.b", "a/b", "", "a b", std::string("caf\xc3\xa9")}) {
     ShardSample s = MakeSample(1);
     s.key = key;
@@ -285,7 +291,7 @@ TEST(ShardWriterTest, RejectsBadKeysAndMembersButStaysUsable) {
   }
   ShardSample no_members{"k", {}};
   EXPECT_THROW(writer.Add(no_members), Error);
-  for (const std::string ext : std::vector<std::string>{"", ".npy", "npy.", "a..b", "a/b"}) {
+  for (const std::string& ext : std::vector<std::string>{"", ".npy", "npy.", "a..b", "a/b"}) {
     EXPECT_THROW(writer.Add({"k", {{ext, "x"}}}), Error) << ext;
   }
   EXPECT_THROW(writer.Add({"k", {{"json", "1"}, {"json", "2"}}}), Error);
@@ -343,11 +349,12 @@ void CrashWhileWriting(const std::filesystem::path& dir, bool use_sigkill) {
     try {
       ShardWriter writer(dir, "train", 0, 0, Limits(1 << 30, 4));
       for (int i = 0; i < 6; ++i) writer.Add(MakeSample(i, 20000));
+      // Die while the writer is alive: no destructor gets to tidy up.
+      if (use_sigkill) ::raise(SIGKILL);
+      ::_exit(0);
     } catch (...) {
       ::_exit(3);
     }
-    if (use_sigkill) ::raise(SIGKILL);
-    ::_exit(0);
   }
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);

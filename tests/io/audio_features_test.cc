@@ -92,7 +92,8 @@ fmin, fmax, slaney = float(sys.argv[8]), float(sys.argv[9]), sys.argv[10] == '1'
 sr = 16000
 def mel(f):   # Slaney: linear below 1 kHz, log above (metrics.md)
     f = np.asarray(f, dtype=np.float64)
-    return np.where(f < 1000, f / (200 / 3), 15 + np.log(np.maximum(f, 1e-9) / 1000) / (np.log(6.4) / 27))
+    return np.where(f < 1000, f / (200 / 3),
+                    15 + np.log(np.maximum(f, 1e-9) / 1000) / (np.log(6.4) / 27))
 def hz(m):
     m = np.asarray(m, dtype=np.float64)
     return np.where(m < 15, m * (200 / 3), 1000 * np.exp((m - 15) * (np.log(6.4) / 27)))

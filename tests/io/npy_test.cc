@@ -239,12 +239,13 @@ arrays = {
 for k in range(13):
     arrays['f8_ndim%d' % k] = ramp(k + 1).reshape((k + 1,) + (1,) * k)
 # Empty arrays of many shapes: their header lengths cover every residue mod 64, including the
-# two edge cases where numpy pads with 1 and with a full 64 bytes.
-for k in range(16):
-    for j in range(12):
-        if j * k <= 17:  # numpy refuses shapes whose nonzero dims overflow int64
-            arrays['empty_a_%d_%d' % (k, j)] = np.zeros((0,) + (10**j,) * k, np.float32)
-        arrays['empty_b_%d_%d' % (k, j)] = np.zeros((10**j,) + (0,) * (k + 1), np.float32)
+# two edge cases where numpy pads with 1 and with a full 64 bytes; a wide shape[0] exercises
+# the growth spaces.
+for j in range(12):
+    for m in range(31):
+        arrays['empty_a_%d_%d' % (j, m)] = np.zeros((0, 10**j) + (1,) * m, np.float32)
+    for k in range(3):
+        arrays['empty_b_%d_%d' % (j, k)] = np.zeros((10**j,) + (0,) * (k + 1), np.float32)
 for name, a in arrays.items():
     np.save(os.path.join(out, name + '.npy'), a)
 )PY";
@@ -281,15 +282,20 @@ for name, a in arrays.items():
     shape[0] = k + 1;
     ours.push_back({"f8_ndim" + std::to_string(k), NpyArray::FromDoubles(shape, Ramp(k + 1))});
   }
-  for (int k = 0; k < 16; ++k) {
-    int64_t p = 1;
-    for (int j = 0; j < 12; ++j, p *= 10) {
-      std::vector<int64_t> a(k + 1, p), b(k + 2, 0);
-      a[0] = 0;
-      b[0] = p;
-      const std::string tag = std::to_string(k) + "_" + std::to_string(j);
-      if (j * k <= 17) ours.push_back({"empty_a_" + tag, NpyArray::FromFloats(a, {})});
-      ours.push_back({"empty_b_" + tag, NpyArray::FromFloats(b, {})});
+  int64_t p = 1;
+  for (int j = 0; j < 12; ++j, p *= 10) {
+    for (int m = 0; m < 31; ++m) {
+      std::vector<int64_t> shape(m + 2, 1);
+      shape[0] = 0;
+      shape[1] = p;
+      ours.push_back({"empty_a_" + std::to_string(j) + "_" + std::to_string(m),
+                      NpyArray::FromFloats(shape, {})});
+    }
+    for (int k = 0; k < 3; ++k) {
+      std::vector<int64_t> shape(k + 2, 0);
+      shape[0] = p;
+      ours.push_back({"empty_b_" + std::to_string(j) + "_" + std::to_string(k),
+                      NpyArray::FromFloats(shape, {})});
     }
   }
   std::set<size_t> pads;  // bytes of padding numpy chose, to show the edge cases were covered

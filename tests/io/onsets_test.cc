@@ -81,7 +81,8 @@ constexpr char kOnsetOracle[] = R"py(
 import sys, numpy as np
 def mel(f):
     f = np.asarray(f, dtype=np.float64)
-    return np.where(f < 1000, f / (200 / 3), 15 + np.log(np.maximum(f, 1e-9) / 1000) / (np.log(6.4) / 27))
+    return np.where(f < 1000, f / (200 / 3),
+                    15 + np.log(np.maximum(f, 1e-9) / 1000) / (np.log(6.4) / 27))
 def hz(m):
     m = np.asarray(m, dtype=np.float64)
     return np.where(m < 15, m * (200 / 3), 1000 * np.exp((m - 15) * (np.log(6.4) / 27)))

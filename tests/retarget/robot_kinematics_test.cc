@@ -414,7 +414,7 @@ TEST(RobotKinematicsTest, LoudArgumentChecks) {
 }
 
 // FK, the named points and the Jacobians run without touching the heap once RobotData exists,
-// and fast enough for IK at >= 5000 frames/s (reported; asserted with a wide margin).
+// (asserted); their speed is printed for the record, not asserted.
 TEST(RobotKinematicsTest, NoHeapAllocationAndThroughput) {
   const RobotModel& model = G1().model;
   std::mt19937_64 rng(3);
@@ -473,8 +473,7 @@ TEST(RobotKinematicsTest, NoHeapAllocationAndThroughput) {
   RecordProperty("fk_double_us", std::to_string(fk_us));
   RecordProperty("point_jacobian_us", std::to_string(jac_us));
   RecordProperty("fk_jet_us", std::to_string(jet_us));
-  EXPECT_LT(fk_us, 50.0);  // ~1 us expected; the margin absorbs a loaded CI machine
-  EXPECT_LT(jac_us, 50.0);
+  // Speed is reported, not asserted: timing belongs in `ikeer bench`, not in a unit test.
 }
 
 }  // namespace

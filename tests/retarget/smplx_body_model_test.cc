@@ -85,8 +85,8 @@ write('J_legacy.txt', joints(vt, sd20, jr, betas300[:10]))
 bad = kintree(); bad[0, 18] = 15  # left_elbow hung off the head
 save('bad_tree.npz', v_template=vt, shapedirs=sd, J_regressor=jr, kintree_table=bad)
 save('no_regressor.npz', v_template=vt, shapedirs=sd, kintree_table=kintree())
-save('transposed_regressor.npz', v_template=vt, shapedirs=sd, J_regressor=jr.T,
-     kintree_table=kintree())
+save('transposed_regressor.npz', v_template=vt, shapedirs=sd,
+     J_regressor=np.ascontiguousarray(jr.T), kintree_table=kintree())
 save('flat_shapedirs.npz', v_template=vt, shapedirs=sd.reshape(V * 3, 400), J_regressor=jr,
      kintree_table=kintree())
 # What np.savez makes of a scipy sparse matrix (or any Python object): a pickled object array.
