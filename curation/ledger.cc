@@ -386,7 +386,6 @@ void Ledger::MarkStarted(const std::vector<std::string>& ids) {
 void Ledger::CommitKept(const std::string& shard, const std::vector<KeptSequence>& rows) {
   UseGuard guard(*this);
   const std::string path = path_.string();
-  if (shard.empty()) throw Error("ledger " + path + ": CommitKept with an empty shard name");
   if (rows.empty()) throw Error("ledger " + path + ": CommitKept(" + shard + ") with no rows");
   Transaction txn(db_, path, "CommitKept(" + shard + ")");
   Statement update(db_,
@@ -506,7 +505,7 @@ std::vector<ReasonCount> Ledger::CountsByReason() const {
 
 std::set<std::string> Ledger::KeptShards() const {
   UseGuard guard(*this);
-  Statement s(db_, "SELECT DISTINCT shard FROM sequences WHERE state = 'kept'", path_.string(),
+  Statement s(db_, "SELECT DISTINCT shard FROM sequences WHERE state = 'kept' AND shard != ''", path_.string(),
               "KeptShards");
   std::set<std::string> shards;
   while (s.Step()) shards.insert(s.Text(0));

@@ -82,7 +82,7 @@ struct LedgerRow {
   std::string id;
   SequenceState state = SequenceState::kPending;
   std::string split;
-  std::string shard;  // kept only
+  std::string shard;  // kept only ("" when kept without samples)
   std::string stage;  // dropped/failed only
   std::string reason;
   std::string message;
@@ -131,7 +131,9 @@ class Ledger {
   // now, in one transaction. A sequence whose attempts keep growing is crashing the runner.
   void MarkStarted(const std::vector<std::string>& ids);
   // Marks every row kept in `shard`, all or nothing. Each id must be registered and pending;
-  // otherwise nothing is written and Error names the id and its state.
+  // otherwise nothing is written and Error names the id and its state. An empty `shard` means
+  // kept without samples (a job that writes no shards); it is stored as '' and never listed by
+  // KeptShards().
   void CommitKept(const std::string& shard, const std::vector<KeptSequence>& rows);
   // Marks one pending sequence dropped or failed.
   void CommitRejected(const RejectedSequence& row);
@@ -147,7 +149,7 @@ class Ledger {
   std::map<SequenceState, int64_t> CountsByState() const;
   // Dropped and failed counts per (state, stage, reason), ordered by those.
   std::vector<ReasonCount> CountsByReason() const;
-  // Names of the shards holding kept sequences.
+  // Names of the shards holding kept sequences (non-empty names only).
   std::set<std::string> KeptShards() const;
   // Calls `fn` for each row in id order (byte order), optionally only rows in `state`.
   void ForEachRow(const std::function<void(const LedgerRow&)>& fn,

@@ -159,23 +159,38 @@ uint64_t ShardWriter::SampleBytes(const ShardSample& sample) {
 }
 
 std::vector<FinishedShard> ShardWriter::Add(const ShardSample& sample) {
-  if (failed_) {
-    throw Error("ShardWriter " + dir_.string() + ": Add('" + sample.key +
-                "') after an earlier failure");
+  return AddSamples({&sample});
+}
+
+std::vector<FinishedShard> ShardWriter::AddGroup(const std::vector<ShardSample>& group) {
+  std::vector<const ShardSample*> samples;
+  samples.reserve(group.size());
+  for (const ShardSample& s : group) samples.push_back(&s);
+  return AddSamples(samples);
+}
+
+std::vector<FinishedShard> ShardWriter::AddSamples(const std::vector<const ShardSample*>& group) {
+  if (failed_) throw Error("ShardWriter " + dir_.string() + ": Add after an earlier failure");
+  if (group.empty()) throw Error("ShardWriter " + dir_.string() + ": AddGroup with no samples");
+  std::set<std::string> group_keys;
+  uint64_t group_bytes = 0;
+  for (const ShardSample* sample : group) {
+    CheckSample(*sample);
+    if (seen_keys_.count(sample->key) != 0 || !group_keys.insert(sample->key).second) {
+      throw Error("ShardWriter " + dir_.string() + ": sample key '" + sample->key +
+                  "' was already written (split " + split_ + ", task " + std::to_string(task_) +
+                  ")");
+    }
+    group_bytes += SampleBytes(*sample);
   }
-  CheckSample(sample);
-  if (seen_keys_.count(sample.key) != 0) {
-    throw Error("ShardWriter " + dir_.string() + ": sample key '" + sample.key +
-                "' was already written (split " + split_ + ", task " + std::to_string(task_) + ")");
-  }
-  const uint64_t sample_bytes = SampleBytes(sample);
+  const int64_t group_samples = static_cast<int64_t>(group.size());
   std::vector<FinishedShard> finished;
   try {
     if (tar_ != nullptr && !open_keys_.empty()) {
-      const bool too_many = limits_.max_samples > 0 && open_samples() + 1 > limits_.max_samples;
-      const bool too_big =
-          tar_->bytes_written() + sample_bytes + io::TarWriter::kEndOfArchiveBytes >
-          limits_.max_bytes;
+      const bool too_many =
+          limits_.max_samples > 0 && open_samples() + group_samples > limits_.max_samples;
+      const bool too_big = tar_->bytes_written() + group_bytes + io::TarWriter::kEndOfArchiveBytes >
+                           limits_.max_bytes;
       if (too_many || too_big) finished.push_back(Finish());
     }
     if (tar_ == nullptr) {
@@ -187,11 +202,13 @@ std::vector<FinishedShard> ShardWriter::Add(const ShardSample& sample) {
       temp_path_ = dir_ / ("." + name + ".tmp-" + std::to_string(::getpid()));
       tar_ = std::make_unique<io::TarWriter>(temp_path_.string());
     }
-    for (const auto& [extension, bytes] : sample.members) {
-      tar_->Add(sample.key + "." + extension, bytes);
+    for (const ShardSample* sample : group) {
+      for (const auto& [extension, bytes] : sample->members) {
+        tar_->Add(sample->key + "." + extension, bytes);
+      }
+      open_keys_.push_back(sample->key);
+      seen_keys_.insert(sample->key);
     }
-    open_keys_.push_back(sample.key);
-    seen_keys_.insert(sample.key);
     if (IsFull()) finished.push_back(Finish());
   } catch (...) {
     failed_ = true;

@@ -2,11 +2,15 @@
 // complete, never half-written, whatever moment the process is killed at.
 //
 // One writer serves one output folder and one (split, task) pair and names its shards
-// `{split}-{task:03d}-{shard:05d}.tar`. A sample is one sequence: its key (the sequence id) and
-// ordered members `<key>.<extension>` (`motion.npy`, `dof.npy`, `json`, `audio.wav`, ...).
+// `{split}-{task:03d}-{shard:05d}.tar`. A sample is one WebDataset sample: its key and ordered
+// members `<key>.<extension>` (`motion.npy`, `dof.npy`, `json`, `audio.wav`, ...). A sequence
+// cut into several pieces gives several samples, added together with AddGroup() so that they
+// land in the same shard: one sequence = one shard is what lets the ledger record a sequence
+// as kept (or not) with a single shard name, which the resume protocol below depends on.
 // Samples are packed greedily in the order they are added; a shard rolls over before a sample
-// that would push it past `max_bytes` or `max_samples`, so shard boundaries depend only on the
-// sample sizes (a sample bigger than `max_bytes` on its own gets a shard of its own).
+// (group) that would push it past `max_bytes` or `max_samples`, so shard boundaries depend only
+// on the sample sizes (a sample or group bigger than the limits on its own gets a shard of its
+// own, over the limit).
 //
 // The open shard lives under a hidden temporary name `.{name}.tmp-<pid>` in the same folder.
 // Finishing it writes the end marker, fsyncs the file, renames it to its final name and fsyncs
@@ -20,8 +24,11 @@
 //      but killed before their ledger commit; their sequences are still pending and will be
 //      written again, byte-identical;
 //   4. ShardWriter(dir, split, task, NextShardIndex(dir, split, task), limits);
-//   5. for each kept outcome, in input order: for (auto& s : writer.Add(sample))
-//      ledger.CommitKept(s.name, rows of s.keys); at the end, the same with FinishShard().
+//   5. for each kept sequence, in input order: for (auto& s : writer.AddGroup(its samples))
+//      ledger.CommitKept(s.name, rows of the sequences in s.keys); at the end, the same with
+//      FinishShard(). (Were one sequence's pieces split over two shards, a kill between the two
+//      commits would duplicate the first pieces on resume, and a shard holding only non-final
+//      pieces would look like an orphan.)
 //
 // A writer destroyed with an unfinished shard deletes its temporary file: those samples were
 // never reported, so the ledger still has them pending.
@@ -83,6 +90,9 @@ class ShardWriter {
   // for an invalid or duplicate key, an invalid extension, or an I/O failure (after which the
   // writer is unusable).
   std::vector<FinishedShard> Add(const ShardSample& sample);
+  // Appends samples that must share a shard (one sequence's pieces), in order, with the same
+  // rules as Add() applied to the group as a whole. Throws Error for an empty group.
+  std::vector<FinishedShard> AddGroup(const std::vector<ShardSample>& group);
 
   // Finishes the open shard, if it holds any sample. The writer stays usable: the next Add()
   // opens the next shard index.
@@ -116,6 +126,7 @@ class ShardWriter {
       const std::set<std::string>& committed);
 
  private:
+  std::vector<FinishedShard> AddSamples(const std::vector<const ShardSample*>& group);
   bool IsFull() const;
   FinishedShard Finish();
   void Abandon() noexcept;

@@ -134,8 +134,18 @@ NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name) {
     throw Error(OpenFailure(data, name, a.get()));
   }
   archive_entry* entry = nullptr;
-  int r;
-  while ((r = archive_read_next_header(a.get(), &entry)) == ARCHIVE_OK) {
+  while (true) {
+    const int r = archive_read_next_header(a.get(), &entry);
+    if (r == ARCHIVE_EOF) break;
+    if (r == ARCHIVE_WARN) {
+      // In practice a member name libarchive cannot convert to this process's locale (the C
+      // locale only takes ASCII); the entry is unusable without its name.
+      throw Error(name + ": unreadable member header (libarchive: " + LibarchiveError(a.get()) +
+                  "); .npz keys must be ASCII");
+    }
+    if (r != ARCHIVE_OK) {
+      throw Error(name + ": truncated or corrupt .npz archive (" + LibarchiveError(a.get()) + ")");
+    }
     const char* raw = archive_entry_pathname_utf8(entry);
     if (raw == nullptr) raw = archive_entry_pathname(entry);
     if (raw == nullptr) throw Error(name + ": corrupt .npz archive: a member has no name");
@@ -153,9 +163,6 @@ NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name) {
     }
     const std::string bytes = ReadMember(a.get(), entry, data.size(), where);
     npz.arrays_.emplace(std::move(key), ParseNpy(bytes, where));
-  }
-  if (r != ARCHIVE_EOF) {
-    throw Error(name + ": truncated or corrupt .npz archive (" + LibarchiveError(a.get()) + ")");
   }
   return npz;
 }
@@ -180,7 +187,13 @@ std::string SerializeNpz(const std::vector<std::pair<std::string, NpyArray>>& ar
   std::set<std::string> seen;
   for (const auto& [key, array] : arrays) {
     Check(!key.empty(), "SerializeNpz: empty key");
-    Check(key.find('\0') == std::string::npos, "SerializeNpz: key contains a NUL byte");
+    // ASCII only: libarchive cannot read other names back in the C locale, and numpy's keys
+    // are identifiers anyway.
+    for (char c : key) {
+      Check(c > 0x1F && c < 0x7F, "SerializeNpz: key '" + key +
+                                      "' has a non-printable or non-ASCII character (keys must "
+                                      "be printable ASCII)");
+    }
     Check(seen.insert(key).second, "SerializeNpz: duplicate key '" + key + "'");
   }
 
@@ -198,7 +211,6 @@ std::string SerializeNpz(const std::vector<std::pair<std::string, NpyArray>>& ar
                                                ? "zip:compression=store"
                                                : "zip:compression=deflate"),
         "set compression");
-  check(archive_write_set_option(a.get(), "zip", "hdrcharset", "UTF-8"), "set hdrcharset");
   // No blocking: the archive is exactly the zip bytes, nothing padded after them.
   check(archive_write_set_bytes_per_block(a.get(), 0), "set_bytes_per_block");
   check(archive_write_open2(a.get(), &out, nullptr, AppendToString, nullptr, nullptr), "open");
@@ -206,7 +218,7 @@ std::string SerializeNpz(const std::vector<std::pair<std::string, NpyArray>>& ar
   for (const auto& [key, array] : arrays) {
     const std::string bytes = SerializeNpy(array);
     std::unique_ptr<archive_entry, EntryDeleter> entry(archive_entry_new());
-    archive_entry_set_pathname_utf8(entry.get(), (key + std::string(kSuffix)).c_str());
+    archive_entry_set_pathname(entry.get(), (key + std::string(kSuffix)).c_str());
     archive_entry_set_filetype(entry.get(), AE_IFREG);
     archive_entry_set_perm(entry.get(), 0644);
     archive_entry_set_size(entry.get(), static_cast<la_int64_t>(bytes.size()));

@@ -13,9 +13,9 @@
 namespace ikeer::curation {
 namespace {
 
-using ::testing::HasSubstr;
 using ikeer::testing::ScratchDir;
 using ikeer::testing::WriteTextFile;
+using ::testing::HasSubstr;
 
 class NoopStage : public Stage {
  public:
@@ -33,8 +33,8 @@ StageRegistry TestRegistry() {
                   .String("mode", "drop", "policy", {"drop", "trim"})
                   .DoubleList("offset", {0, 0, 0}, "offset", 3),
               make});
-  r.Register({"solve", "test", ParamDecls().Int("iterations", 10, 1, 100, "iters"), make,
-              {"load"}});
+  r.Register(
+      {"solve", "test", ParamDecls().Int("iterations", 10, 1, 100, "iters"), make, {"load"}});
   return r;
 }
 
@@ -223,9 +223,9 @@ robot: missing/robot.yaml
 )"));
   std::vector<std::string> keys;
   for (const auto& e : errors) keys.push_back(e.key);
-  EXPECT_THAT(keys, ::testing::UnorderedElementsAre("corpus.path", "corpus.splits", "robot",
-                                                    "output.shard_max_mb", "output.zip",
-                                                    "run.progress"));
+  EXPECT_THAT(keys,
+              ::testing::UnorderedElementsAre("corpus.path", "corpus.splits", "robot",
+                                              "output.shard_max_mb", "output.zip", "run.progress"));
 }
 
 TEST(JobConfig, SetOverridesApplyAndAreValidatedLikeTheFile) {

@@ -195,10 +195,21 @@ TEST(LedgerTest, CommitKeptIsAllOrNothing) {
             std::string::npos);
   EXPECT_THROW(ledger.CommitRejected({"b", SequenceState::kKept, "s", "r", "", "", 0}), Error);
   EXPECT_THROW(ledger.CommitRejected({"b", SequenceState::kDropped, "s", "", "", "", 0}), Error);
-  EXPECT_THROW(ledger.CommitKept("", {{"b", "", 0}}), Error);
   EXPECT_THROW(ledger.CommitKept("x.tar", {}), Error);
   EXPECT_THROW(ledger.MarkStarted({"a"}), Error);  // kept, not pending
   EXPECT_EQ(ledger.StateOf("b"), SequenceState::kPending);
+}
+
+TEST(LedgerTest, KeptWithoutSamplesHasNoShard) {
+  ScratchDir dir("ledger-no-shard");
+  Ledger ledger(dir / "l.sqlite");
+  ledger.RegisterPending({{"a", "train"}, {"b", "train"}});
+  ledger.CommitKept("", {{"a", "{}", 5}});  // a job that writes no samples
+  ledger.CommitKept("train-000-00000.tar", {{"b", "{}", 5}});
+  EXPECT_EQ(ledger.StateOf("a"), SequenceState::kKept);
+  EXPECT_EQ(ledger.Find("a")->shard, "");
+  EXPECT_EQ(ledger.KeptShards(), std::set<std::string>{"train-000-00000.tar"});
+  EXPECT_EQ(ledger.CountsByState().at(SequenceState::kKept), 2);
 }
 
 TEST(LedgerTest, MarkStartedCountsAttemptsAndRequeueFailedRetries) {

@@ -280,6 +280,94 @@ TEST(ShardWriterTest, SampleLimitFinishesTheShardAsSoonAsItIsFull) {
   EXPECT_FALSE(writer.FinishShard().has_value());  // nothing open
 }
 
+// Group g has keys "g<g>p<k>"; the group of a key is what precedes 'p'.
+std::string GroupOf(const std::string& key) { return key.substr(0, key.find('p')); }
+
+TEST(ShardWriterTest, AGroupNeverStraddlesTwoShards) {
+  ScratchDir dir("shard-groups");
+  {
+    // Sample limit: groups of 3, 2, 5, 1, 2 with at most 4 per shard.
+    ShardWriter writer(dir / "count", "train", 0, 0, Limits(1 << 30, 4));
+    std::vector<size_t> sizes;
+    int g = 0;
+    for (const int n : {3, 2, 5, 1, 2}) {
+      std::vector<ShardSample> group;
+      for (int k = 0; k < n; ++k) {
+        group.push_back(MakeSample(k));
+        group.back().key = "g" + std::to_string(g) + "p" + std::to_string(k);
+      }
+      ++g;
+      for (const auto& f : writer.AddGroup(group)) sizes.push_back(f.keys.size());
+    }
+    sizes.push_back(writer.FinishShard()->keys.size());
+    // [3] [2] [5: alone, over the limit, finished at once] [1 + 2]
+    EXPECT_EQ(sizes, (std::vector<size_t>{3, 2, 5, 3}));
+  }
+  // Byte and sample limits together, random group sizes: every group in exactly one shard,
+  // limits kept unless a shard holds a single group, and packing greedy.
+  const uint64_t max_bytes = 60000;
+  const int64_t max_samples = 5;
+  std::mt19937_64 rng(99);
+  std::vector<std::vector<ShardSample>> groups;
+  for (int g = 0; g < 40; ++g) {
+    std::vector<ShardSample> group;
+    const int n = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < n; ++k) {
+      group.push_back(MakeSample(k, rng() % (g == 13 ? 80000 : 15000)));
+      group.back().key = "g" + std::to_string(g) + "p" + std::to_string(k);
+    }
+    groups.push_back(std::move(group));
+  }
+  std::vector<FinishedShard> finished;
+  {
+    ShardWriter writer(dir / "mixed", "train", 0, 0, Limits(max_bytes, max_samples));
+    for (const auto& group : groups) {
+      for (auto& f : writer.AddGroup(group)) finished.push_back(f);
+    }
+    if (auto last = writer.FinishShard()) finished.push_back(*last);
+  }
+  std::map<std::string, uint64_t> group_bytes;
+  std::map<std::string, int64_t> group_size;
+  for (const auto& group : groups) {
+    for (const auto& s : group) {
+      group_bytes[GroupOf(s.key)] += UstarSampleBytes(s);
+      ++group_size[GroupOf(s.key)];
+    }
+  }
+  std::map<std::string, int> shard_of_group;
+  std::vector<std::string> order;  // groups in shard order
+  for (size_t i = 0; i < finished.size(); ++i) {
+    std::set<std::string> in_shard;
+    for (const std::string& key : finished[i].keys) {
+      const std::string g = GroupOf(key);
+      if (in_shard.insert(g).second) order.push_back(g);
+      const auto [it, inserted] = shard_of_group.emplace(g, static_cast<int>(i));
+      EXPECT_EQ(it->second, static_cast<int>(i)) << g << " is in two shards";
+      (void)inserted;
+    }
+    for (const std::string& g : in_shard) {
+      EXPECT_EQ(std::count_if(finished[i].keys.begin(), finished[i].keys.end(),
+                              [&](const std::string& k) { return GroupOf(k) == g; }),
+                group_size[g])
+          << g << " incomplete in " << finished[i].name;
+    }
+    const uint64_t size = std::filesystem::file_size(finished[i].path);
+    if (in_shard.size() > 1) {
+      EXPECT_LE(size, max_bytes) << finished[i].name;
+      EXPECT_LE(static_cast<int64_t>(finished[i].keys.size()), max_samples) << finished[i].name;
+    }
+    if (i + 1 < finished.size()) {
+      const std::string next = GroupOf(finished[i + 1].keys.front());
+      const bool bytes_full = size + group_bytes[next] > max_bytes;
+      const bool count_full =
+          static_cast<int64_t>(finished[i].keys.size()) + group_size[next] > max_samples;
+      EXPECT_TRUE(bytes_full || count_full) << finished[i].name << " could have taken " << next;
+    }
+  }
+  ASSERT_EQ(order.size(), groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) EXPECT_EQ(order[g], "g" + std::to_string(g));
+}
+
 TEST(ShardWriterTest, RejectsBadKeysAndMembersButStaysUsable) {
   ScratchDir dir("shard-keys");
   ShardWriter writer(dir.path(), "train", 0, 0);
@@ -295,6 +383,8 @@ TEST(ShardWriterTest, RejectsBadKeysAndMembersButStaysUsable) {
     EXPECT_THROW(writer.Add({"k", {{ext, "x"}}}), Error) << ext;
   }
   EXPECT_THROW(writer.Add({"k", {{"json", "1"}, {"json", "2"}}}), Error);
+  EXPECT_THROW(writer.AddGroup({}), Error);
+  EXPECT_THROW(writer.AddGroup({MakeSample(7), MakeSample(7)}), Error);  // key twice in a group
   writer.Add(MakeSample(1));
   try {
     writer.Add(MakeSample(1));

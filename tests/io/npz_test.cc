@@ -164,6 +164,7 @@ with warnings.catch_warnings():
 with zipfile.ZipFile(P('short_member.npz'), 'w') as z:
     z.writestr('a.npy', npy_bytes(np.arange(10.0))[:-5])
 np.savez(P('empty.npz'))
+np.savez(P('nonascii.npz'), **{'pos\u00e9': np.arange(2)})
 with open(P('notzip.npz'), 'w') as f:
     f.write('this is not a zip archive\n' * 10)
 with open(P('single.npz'), 'wb') as f:
@@ -356,6 +357,13 @@ TEST_F(NpzTest, RejectsUnsupportedMembersAndArchives) {
   ExpectReadError(Path("notzip.npz"), {"not an .npz (zip) archive"});
   ExpectReadError(Path("single.npz"), {"single .npy array, not an .npz"});
   ExpectReadError(Path("does_not_exist.npz"), {"cannot open"});
+  // A non-ASCII key is readable only in a UTF-8 locale (tests run in the C locale).
+  try {
+    EXPECT_TRUE(NpzFile::Read(Path("nonascii.npz")).Has("pos\xc3\xa9"));
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("nonascii.npz: unreadable member header"));
+    EXPECT_THAT(e.what(), HasSubstr("keys must be ASCII"));
+  }
 }
 
 // The arrays both sides build from the same formula (i * 0.37 - 5 in IEEE double).
@@ -498,6 +506,11 @@ TEST_F(NpzTest, WriterRejectsBadKeysNamingThePath) {
         WriteNpz(path, {{"", a}});
       },
       ThrowsMessage<Error>(HasSubstr(path + ": SerializeNpz: empty key")));
+  EXPECT_THAT(
+      [&] {
+        WriteNpz(path, {{"pos\xc3\xa9", a}});
+      },
+      ThrowsMessage<Error>(HasSubstr("keys must be printable ASCII")));
   NpyArray broken = NpyArray::FromDoubles({2}, {1.0, 2.0});
   broken.shape = {3};
   EXPECT_THAT([&] { WriteNpz(path, {{"x", broken}}); }, ThrowsMessage<Error>(HasSubstr(path)));

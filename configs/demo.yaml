@@ -1,0 +1,15 @@
+# The demo job: the built-in demo corpus (tools/demo makes it with `ikeer make-demo-corpus`)
+# curated for the Unitree G1. Paths are relative to this file; --set overrides any key.
+#   ikeer run configs/demo.yaml                        # -> demo_out/run
+#   ikeer run configs/demo.yaml --threads 1 --out /tmp/x
+name: demo
+corpus:
+  format: beat2
+  path: ../demo_out/corpus
+robot: robots/unitree_g1_29dof/robot.yaml
+stages:
+  - stage: load
+  - stage: human_fk
+output:
+  dir: ../demo_out/run
+  shard_max_mb: 64

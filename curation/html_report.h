@@ -1,0 +1,80 @@
+// The run report: one self-contained HTML page (inline CSS and SVG, no scripts, no network)
+// that a person triaging a curated dataset opens first. Built from a run folder's merged
+// listings (see run_layout.h and run_outputs.h):
+//
+//   run.json, stats.json, manifest.jsonl, rejected.jsonl  (required)
+//   reports/<id>.json                                      (linked to when present)
+//
+// Sections: header with totals and an "incomplete run" banner; the stage funnel (SVG bars and
+// a table with counts and time per stage); drop/fail reasons with example sequences; one
+// histogram per numeric metric of the kept sequences; the worst kept sequences per metric;
+// then any extra sections the caller passes in (e.g. `ikeer eval` adds its own).
+//
+// Conventions the page states in its header:
+//  - a metric value of null (NaN when written) means "not defined for this sequence" (e.g.
+//    skating when the feet never touch the ground). It is counted as "n/a", never as 0, and
+//    never ranked;
+//  - "worst" is the highest value, except for metrics whose name contains "ncc", "align" or
+//    "diversity" (higher is better), where it is the lowest. Ties go to the smaller id.
+//
+// The page is a pure function of the input files and the options: the same run gives the same
+// bytes (no clock, no absolute paths; links are relative to the page's folder).
+//
+// Typical use:
+//   curation::ReportOptions opts;
+//   opts.extra_sections.push_back({"eval", "Evaluation", "<p>" + EscapeXml(text) + "</p>"});
+//   std::filesystem::path page = curation::WriteHtmlReport(out_dir, opts);
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace ikeer::curation {
+
+// A section the caller adds to the page, after the built-in ones and in the order given.
+struct ReportSection {
+  std::string id;     // HTML anchor: [A-Za-z0-9_-]+, unique on the page
+  std::string title;  // plain text (escaped by the report)
+  std::string html;   // body markup, inserted verbatim: escape any text in it with EscapeXml
+                      // (svg_chart.h) and keep it well-formed (close every element)
+};
+
+struct ReportOptions {
+  std::filesystem::path output;  // the page to write; empty = OUT/report.html
+  int max_examples = 10;         // example sequences listed per drop/fail reason
+  int worst_count = 5;           // worst kept sequences listed per metric
+  int histogram_bins = 0;        // bins per histogram; 0 = AutoBinCount(values)
+  std::vector<ReportSection> extra_sections;
+};
+
+// The parsed inputs of a report. Rows keep the order of the files (the merge sorts by id).
+struct ReportInputs {
+  std::filesystem::path out_dir;
+  nlohmann::json run;                    // run.json
+  nlohmann::json stats;                  // stats.json
+  std::vector<nlohmann::json> manifest;  // manifest.jsonl rows (kept sequences)
+  std::vector<nlohmann::json> rejected;  // rejected.jsonl rows (dropped and failed)
+};
+
+// Reads and checks a run folder. Throws ikeer::Error naming the path when it is not a run
+// folder (no run.json) or a listing is missing, and "<file>:<line>: ..." when a JSONL line is
+// malformed or a row lacks what the report needs (a string "id", an object "metrics").
+ReportInputs LoadReportInputs(const std::filesystem::path& out_dir);
+
+// Renders the page. `page_dir` is the folder the page will be written to (links to
+// reports/<id>.json are made relative to it). Throws ikeer::Error when stats.json lacks a
+// field the page needs, or an extra section's id is invalid or duplicate.
+std::string RenderHtmlReport(const ReportInputs& inputs, const ReportOptions& options,
+                             const std::filesystem::path& page_dir);
+
+// Load + render + atomic write; returns the path of the page written.
+std::filesystem::path WriteHtmlReport(const std::filesystem::path& out_dir,
+                                      const ReportOptions& options = {});
+
+// True when a larger value of the metric is better (see the conventions above). `metric` is
+// the metric's own name, without the stage ("energy_ncc", not "ik.energy_ncc").
+bool HigherIsBetter(const std::string& metric);
+
+}  // namespace ikeer::curation
