@@ -505,8 +505,8 @@ std::vector<ReasonCount> Ledger::CountsByReason() const {
 
 std::set<std::string> Ledger::KeptShards() const {
   UseGuard guard(*this);
-  Statement s(db_, "SELECT DISTINCT shard FROM sequences WHERE state = 'kept' AND shard != ''", path_.string(),
-              "KeptShards");
+  Statement s(db_, "SELECT DISTINCT shard FROM sequences WHERE state = 'kept' AND shard != ''",
+              path_.string(), "KeptShards");
   std::set<std::string> shards;
   while (s.Step()) shards.insert(s.Text(0));
   return shards;

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -74,11 +75,17 @@ size_t ItemSize(DType dtype, int unicode_chars) {
   switch (dtype) {
     case DType::kFloat32:
     case DType::kInt32:
+    case DType::kUInt32:
       return 4;
     case DType::kFloat64:
     case DType::kInt64:
+    case DType::kUInt64:
       return 8;
+    case DType::kInt16:
+    case DType::kUInt16:
+      return 2;
     case DType::kUInt8:
+    case DType::kInt8:
     case DType::kBool:
       return 1;
     case DType::kUnicode:
@@ -157,7 +164,8 @@ struct Descr {
 };
 
 Descr ParseDescr(const std::string& d, const std::string& source) {
-  static const char kSupported[] = " (supported: <f4 <f8 <i4 <i8 |u1 |b1 <U<n>)";
+  static const char kSupported[] =
+      " (supported: <f4 <f8 <i4 <i8 |u1 |b1 <U<n> |i1 <i2 <u2 <u4 <u8)";
   if (d == "|O" || d == "O" || d == "<O" || d == ">O") {
     throw Error(source + ": object array (dtype '" + d +
                 "') would need unpickling, which is refused; save plain numeric or string "
@@ -174,6 +182,11 @@ Descr ParseDescr(const std::string& d, const std::string& source) {
   if (d == "<i8") return {DType::kInt64, 0};
   if (d == "|u1" || d == "<u1") return {DType::kUInt8, 0};
   if (d == "|b1" || d == "<b1") return {DType::kBool, 0};
+  if (d == "|i1" || d == "<i1") return {DType::kInt8, 0};
+  if (d == "<i2") return {DType::kInt16, 0};
+  if (d == "<u2") return {DType::kUInt16, 0};
+  if (d == "<u4") return {DType::kUInt32, 0};
+  if (d == "<u8") return {DType::kUInt64, 0};
   if (d.size() >= 3 && d[0] == '<' && d[1] == 'U') {
     int64_t n = 0;
     for (size_t i = 2; i < d.size(); ++i) {
@@ -374,6 +387,21 @@ std::vector<Out> ConvertNumeric(const NpyArray& a, std::string_view what) {
     case DType::kUInt8:
       ConvertAll<uint8_t>(a.bytes, &out);
       break;
+    case DType::kInt8:
+      ConvertAll<int8_t>(a.bytes, &out);
+      break;
+    case DType::kInt16:
+      ConvertAll<int16_t>(a.bytes, &out);
+      break;
+    case DType::kUInt16:
+      ConvertAll<uint16_t>(a.bytes, &out);
+      break;
+    case DType::kUInt32:
+      ConvertAll<uint32_t>(a.bytes, &out);
+      break;
+    case DType::kUInt64:
+      ConvertAll<uint64_t>(a.bytes, &out);
+      break;
     case DType::kBool:
       out.resize(a.bytes.size());
       for (size_t i = 0; i < a.bytes.size(); ++i) out[i] = a.bytes[i] != 0 ? 1 : 0;
@@ -420,6 +448,16 @@ std::string DTypeDescr(DType dtype, int unicode_chars) {
       return "|u1";
     case DType::kBool:
       return "|b1";
+    case DType::kInt8:
+      return "|i1";
+    case DType::kInt16:
+      return "<i2";
+    case DType::kUInt16:
+      return "<u2";
+    case DType::kUInt32:
+      return "<u4";
+    case DType::kUInt64:
+      return "<u8";
     case DType::kUnicode:
       return "<U" + std::to_string(unicode_chars);
   }
@@ -446,6 +484,16 @@ std::vector<float> NpyArray::ToFloats(std::string_view what) const {
 }
 
 std::vector<int64_t> NpyArray::ToInt64s(std::string_view what) const {
+  if (dtype == DType::kUInt64) {
+    std::vector<int64_t> out = ConvertNumeric<int64_t>(*this, what);
+    for (size_t i = 0; i < out.size(); ++i) {
+      if (out[i] < 0) {  // wrapped: the uint64 value was at least 2^63
+        throw Error(std::string(what) + ": element " + std::to_string(i) + " of the <u8 array (" +
+                    std::to_string(static_cast<uint64_t>(out[i])) + ") does not fit int64");
+      }
+    }
+    return out;
+  }
   if (dtype != DType::kFloat32 && dtype != DType::kFloat64) {
     return ConvertNumeric<int64_t>(*this, what);
   }
@@ -573,7 +621,11 @@ NpyArray NpyArray::ScalarFloat64(double value) {
   return Build(DType::kFloat64, {}, &value, 1, "ScalarFloat64");
 }
 
-NpyArray ParseNpy(std::string_view data, const std::string& source) {
+namespace {
+
+// Parses and checks everything but the payload into `array` (bytes left empty) and returns
+// the offset where the data starts; the data must be exactly what the header describes.
+size_t ParseNpyMeta(std::string_view data, const std::string& source, NpyArray* out) {
   Check(data.size() >= kMagicLen + 2 && data.substr(0, kMagicLen) == std::string_view(kMagic),
         source + ": not a .npy stream (missing the \\x93NUMPY magic)" +
             (data.size() < kMagicLen + 2 ? " or truncated" : ""));
@@ -602,7 +654,7 @@ NpyArray ParseNpy(std::string_view data, const std::string& source) {
 
   Descr descr;
   bool fortran_order = false;
-  NpyArray array;
+  NpyArray& array = *out;
   HeaderParser(header, source).Parse(&descr, &fortran_order, &array.shape);
   Check(!fortran_order, source + ": Fortran-order (column-major) arrays are not supported; " +
                             "save with np.ascontiguousarray(a)");
@@ -613,17 +665,38 @@ NpyArray ParseNpy(std::string_view data, const std::string& source) {
   const size_t item = array.item_size();
   const std::string_view payload = data.substr(prefix + header_len);
   if (item > 0 && static_cast<uint64_t>(count) > payload.size() / item) {
+    const bool fits = static_cast<uint64_t>(count) <= std::numeric_limits<uint64_t>::max() / item;
     throw Error(source + ": truncated .npy data: " + array.descr() + " shape " +
                 array.ShapeString() + " needs " +
-                std::to_string(static_cast<uint64_t>(count) * item) + " bytes, " +
-                std::to_string(payload.size()) + " present");
+                (fits ? std::to_string(static_cast<uint64_t>(count) * item) + " bytes"
+                      : std::string("more bytes than exist")) +
+                ", " + std::to_string(payload.size()) + " present");
   }
   const size_t expected = static_cast<size_t>(count) * item;
   Check(payload.size() == expected, source + ": " + std::to_string(payload.size() - expected) +
                                         " unexpected trailing bytes after the .npy data (" +
                                         array.descr() + " shape " + array.ShapeString() +
                                         " needs " + std::to_string(expected) + ")");
-  array.bytes.assign(payload.begin(), payload.end());
+  return prefix + header_len;
+}
+
+}  // namespace
+
+NpyArray ParseNpy(std::string_view data, const std::string& source) {
+  NpyArray array;
+  const size_t offset = ParseNpyMeta(data, source, &array);
+  const uint8_t* begin = reinterpret_cast<const uint8_t*>(data.data());
+  array.bytes.assign(begin + offset, begin + data.size());
+  return array;
+}
+
+NpyArray ParseNpy(std::vector<uint8_t>&& data, const std::string& source) {
+  NpyArray array;
+  const size_t offset = ParseNpyMeta(
+      std::string_view(reinterpret_cast<const char*>(data.data()), data.size()), source, &array);
+  // Shifting the payload down within the same buffer costs one memmove and no new pages.
+  data.erase(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(offset));
+  array.bytes = std::move(data);
   return array;
 }
 
@@ -667,12 +740,17 @@ std::string SerializeNpy(const NpyArray& array) {
 }
 
 NpyArray ReadNpyFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  // Sized once from the file: growing a buffer while reading would touch (and, on some
+  // kernels, fault in) several times the file's size in fresh pages.
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  Check(!in.bad(), path + ": read error");
-  return ParseNpy(ss.str(), path);
+  const std::streamoff size = in.tellg();
+  Check(size >= 0, path + ": cannot determine the file size");
+  std::vector<uint8_t> data(static_cast<size_t>(size));
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(data.data()), size);
+  Check(static_cast<std::streamoff>(in.gcount()) == size, path + ": read error");
+  return ParseNpy(std::move(data), path);
 }
 
 void WriteNpyFile(const std::string& path, const NpyArray& array) {

@@ -1,16 +1,17 @@
 // NumPy `.npy` arrays in memory: parsing and serialising the format exactly as numpy writes it.
 //
 // Supported: format versions 1.0, 2.0 and 3.0; little-endian dtypes `<f4 <f8 <i4 <i8 |u1 |b1`
-// (`<u1` is accepted as a synonym of `|u1`) and `<U<n>` (UTF-32LE fixed-width strings, e.g.
-// BEAT2's 0-d `model` = '<U9'); any shape including 0-d and empty; C order. Rejected with an
-// Error that names the source and the problem: pickled object arrays (`|O` — never
-// unpickled), Fortran order, big-endian or other dtypes, truncated data, trailing bytes after
-// the data, malformed headers.
+// (`<u1` is accepted as a synonym of `|u1`), the other integer widths `|i1 <i2 <u2 <u4 <u8`,
+// and `<U<n>` (UTF-32LE fixed-width strings, e.g. BEAT2's 0-d `model` = '<U9'); any shape
+// including 0-d and empty; C order. Rejected with an Error that names the source and the
+// problem: pickled object arrays (`|O` — never unpickled), Fortran order, big-endian or other
+// dtypes (float16, complex, bytes, structured), truncated data, trailing bytes after the data,
+// malformed headers.
 //
 // `NpyArray` owns its bytes; typed access converts element-wise (e.g. `<f4` poses to double)
 // so callers need not care which float width a corpus used.
 //
-//   NpyArray poses = npz.Get("poses");               // (T, 165) <f4
+//   const NpyArray& poses = npz.Get("poses");        // (T, 165) <f4
 //   std::vector<double> q = poses.ToDoubles("poses");  // row-major, T * 165 values
 //   std::string model = npz.Get("model").ScalarString("model");
 //
@@ -24,9 +25,25 @@
 
 namespace ikeer::io {
 
-enum class DType { kFloat32, kFloat64, kInt32, kInt64, kUInt8, kBool, kUnicode };
+// The BEAT2 dtypes first; the other integer widths (e.g. SMPL-X model files' uint32 faces)
+// are read and written too.
+enum class DType {
+  kFloat32,
+  kFloat64,
+  kInt32,
+  kInt64,
+  kUInt8,
+  kBool,
+  kUnicode,
+  kInt8,
+  kInt16,
+  kUInt16,
+  kUInt32,
+  kUInt64,
+};
 
-// The numpy descr string of a dtype: "<f4", "<f8", "<i4", "<i8", "|u1", "|b1", "<U<n>".
+// The numpy descr string of a dtype: "<f4", "<f8", "<i4", "<i8", "|u1", "|b1", "<U<n>",
+// "|i1", "<i2", "<u2", "<u4", "<u8".
 std::string DTypeDescr(DType dtype, int unicode_chars = 0);
 
 struct NpyArray {
@@ -44,7 +61,8 @@ struct NpyArray {
 
   // Element-wise conversion of a numeric array (bool and uint8 count as numeric; throws Error
   // for strings, naming `what`). ToInt64s also accepts float arrays whose values are all
-  // integral (some corpora store frame rates as float64), and throws on any fraction.
+  // integral (some corpora store frame rates as float64), and throws on any fraction or on
+  // a uint64 value past int64's range.
   std::vector<double> ToDoubles(std::string_view what = "array") const;
   std::vector<float> ToFloats(std::string_view what = "array") const;
   std::vector<int64_t> ToInt64s(std::string_view what = "array") const;
@@ -78,6 +96,8 @@ struct NpyArray {
 // Parses a complete .npy byte stream. `source` names it in error messages
 // (e.g. "2_scott_0_1_1.npz:poses.npy").
 NpyArray ParseNpy(std::string_view data, const std::string& source);
+// The same, reusing `data`'s buffer for the array's bytes (no second copy of the payload).
+NpyArray ParseNpy(std::vector<uint8_t>&& data, const std::string& source);
 
 // Serialises byte-identically to numpy 1.24's `np.save`: version 1.0 unless the header needs
 // 2.0; keys sorted; 21 spare spaces minus the digits of shape[0] for in-place growth; padded

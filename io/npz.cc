@@ -2,14 +2,15 @@
 
 #include <archive.h>
 #include <archive_entry.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <set>
-#include <sstream>
 
 #include "io/error.h"
 
@@ -17,6 +18,7 @@ namespace ikeer::io {
 namespace {
 
 constexpr std::string_view kSuffix = ".npy";
+constexpr size_t kReadBlockSize = 1 << 18;
 
 struct ReadDeleter {
   void operator()(archive* a) const { archive_read_free(a); }
@@ -74,13 +76,14 @@ bool IsEmptyZip(std::string_view data) {
 
 // Reads the current member's bytes; a negative status (including ARCHIVE_WARN, which is how
 // libarchive reports a CRC mismatch) means the member is corrupt.
-std::string ReadMember(archive* a, archive_entry* entry, size_t archive_size,
-                       const std::string& where) {
-  std::string out;
+std::vector<uint8_t> ReadMember(archive* a, archive_entry* entry, uint64_t archive_size,
+                                const std::string& where) {
+  std::vector<uint8_t> out;
   if (archive_entry_size_is_set(entry) && archive_entry_size(entry) > 0) {
-    // Trust the declared size only as far as a plausible deflate ratio allows.
+    // One allocation of the declared size, trusted only as far as deflate's best ratio
+    // (about 1032:1) allows, so a lying directory cannot make us reserve gigabytes.
     const uint64_t declared = static_cast<uint64_t>(archive_entry_size(entry));
-    out.reserve(static_cast<size_t>(std::min<uint64_t>(declared, 1032ull * archive_size + 64)));
+    out.reserve(static_cast<size_t>(std::min<uint64_t>(declared, 1032 * archive_size + 64)));
   }
   while (true) {
     const void* block = nullptr;
@@ -95,7 +98,8 @@ std::string ReadMember(archive* a, archive_entry* entry, size_t archive_size,
       throw Error(where + ": corrupt member data (block at offset " + std::to_string(offset) +
                   " after " + std::to_string(out.size()) + " bytes)");
     }
-    out.append(static_cast<const char*>(block), len);
+    const uint8_t* p = static_cast<const uint8_t*>(block);
+    out.insert(out.end(), p, p + len);
   }
   if (archive_entry_size_is_set(entry) &&
       static_cast<uint64_t>(archive_entry_size(entry)) != out.size()) {
@@ -105,46 +109,24 @@ std::string ReadMember(archive* a, archive_entry* entry, size_t archive_size,
   return out;
 }
 
-la_ssize_t AppendToString(archive*, void* client, const void* buffer, size_t length) {
-  static_cast<std::string*>(client)->append(static_cast<const char*>(buffer), length);
-  return static_cast<la_ssize_t>(length);
-}
-
-}  // namespace
-
-NpzFile NpzFile::Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(path + ": read error");
-  const std::string data = std::move(ss).str();
-  return FromBytes(data, path);
-}
-
-NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name) {
-  NpzFile npz;
-  npz.path_ = name;
-  if (IsEmptyZip(data)) return npz;
-  std::unique_ptr<archive, ReadDeleter> a(archive_read_new());
-  if (!a) throw Error(name + ": cannot allocate a libarchive reader");
-  // Seekable mode only: see the header comment for why the streaming reader is not enabled.
-  if (archive_read_support_format_zip_seekable(a.get()) != ARCHIVE_OK ||
-      archive_read_open_memory(a.get(), data.data(), data.size()) != ARCHIVE_OK) {
-    throw Error(OpenFailure(data, name, a.get()));
-  }
+// Reads every member of an opened archive into `arrays`, keyed without ".npy".
+void ReadMembers(archive* a, const std::string& name, uint64_t archive_size,
+                 const std::vector<std::string>* only, std::map<std::string, NpyArray>* arrays) {
+  std::set<std::string> wanted;
+  if (only != nullptr) wanted.insert(only->begin(), only->end());
+  std::set<std::string> seen;
   archive_entry* entry = nullptr;
   while (true) {
-    const int r = archive_read_next_header(a.get(), &entry);
+    const int r = archive_read_next_header(a, &entry);
     if (r == ARCHIVE_EOF) break;
     if (r == ARCHIVE_WARN) {
       // In practice a member name libarchive cannot convert to this process's locale (the C
       // locale only takes ASCII); the entry is unusable without its name.
-      throw Error(name + ": unreadable member header (libarchive: " + LibarchiveError(a.get()) +
+      throw Error(name + ": unreadable member header (libarchive: " + LibarchiveError(a) +
                   "); .npz keys must be ASCII");
     }
     if (r != ARCHIVE_OK) {
-      throw Error(name + ": truncated or corrupt .npz archive (" + LibarchiveError(a.get()) + ")");
+      throw Error(name + ": truncated or corrupt .npz archive (" + LibarchiveError(a) + ")");
     }
     const char* raw = archive_entry_pathname_utf8(entry);
     if (raw == nullptr) raw = archive_entry_pathname(entry);
@@ -158,12 +140,97 @@ NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name) {
       throw Error(where + ": member is not a regular file");
     }
     std::string key = member.substr(0, member.size() - kSuffix.size());
-    if (npz.arrays_.count(key) > 0) {
+    if (!seen.insert(key).second) {
       throw Error(where + ": duplicate member '" + member + "' in the archive");
     }
-    const std::string bytes = ReadMember(a.get(), entry, data.size(), where);
-    npz.arrays_.emplace(std::move(key), ParseNpy(bytes, where));
+    if (only != nullptr && wanted.count(key) == 0) {
+      if (archive_read_data_skip(a) != ARCHIVE_OK) {
+        throw Error(where + ": corrupt member (" + LibarchiveError(a) + ")");
+      }
+      continue;
+    }
+    arrays->emplace(std::move(key), ParseNpy(ReadMember(a, entry, archive_size, where), where));
   }
+}
+
+struct FdCloser {
+  int fd;
+  ~FdCloser() { ::close(fd); }
+};
+
+// Up to `n` bytes from the start of `fd` (for diagnosing a file libarchive refused).
+std::string ReadPrefix(int fd, size_t n) {
+  std::string out(n, '\0');
+  size_t got = 0;
+  while (got < n) {
+    const ssize_t r = ::pread(fd, out.data() + got, n - got, static_cast<off_t>(got));
+    if (r <= 0) break;
+    got += static_cast<size_t>(r);
+  }
+  out.resize(got);
+  return out;
+}
+
+la_ssize_t AppendToString(archive*, void* client, const void* buffer, size_t length) {
+  static_cast<std::string*>(client)->append(static_cast<const char*>(buffer), length);
+  return static_cast<la_ssize_t>(length);
+}
+
+}  // namespace
+
+NpzFile NpzFile::Read(const std::string& path) { return ReadFile(path, nullptr); }
+
+NpzFile NpzFile::Read(const std::string& path, const std::vector<std::string>& keys) {
+  return ReadFile(path, &keys);
+}
+
+NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name) {
+  return ReadMemory(data, name, nullptr);
+}
+
+NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name,
+                           const std::vector<std::string>& keys) {
+  return ReadMemory(data, name, &keys);
+}
+
+NpzFile NpzFile::ReadFile(const std::string& path, const std::vector<std::string>* keys) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  const FdCloser closer{fd};
+  struct stat st;
+  if (::fstat(fd, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
+
+  NpzFile npz;
+  npz.path_ = path;
+  // Declared after `closer`, so the reader is freed before the descriptor is closed.
+  std::unique_ptr<archive, ReadDeleter> a(archive_read_new());
+  if (!a) throw Error(path + ": cannot allocate a libarchive reader");
+  // Seekable mode only (see the header comment). libarchive reads through its own reused
+  // block buffer and seeks to the central directory; the file is never held in memory whole.
+  if (archive_read_support_format_zip_seekable(a.get()) != ARCHIVE_OK ||
+      archive_read_open_fd(a.get(), fd, kReadBlockSize) != ARCHIVE_OK) {
+    const std::string head = ReadPrefix(fd, static_cast<size_t>(std::min<uint64_t>(size, 1 << 17)));
+    if (head.size() == size && IsEmptyZip(head)) return npz;
+    throw Error(OpenFailure(head, path, a.get()));
+  }
+  ReadMembers(a.get(), path, size, keys, &npz.arrays_);
+  return npz;
+}
+
+NpzFile NpzFile::ReadMemory(std::string_view data, const std::string& name,
+                            const std::vector<std::string>* keys) {
+  NpzFile npz;
+  npz.path_ = name;
+  if (IsEmptyZip(data)) return npz;
+  std::unique_ptr<archive, ReadDeleter> a(archive_read_new());
+  if (!a) throw Error(name + ": cannot allocate a libarchive reader");
+  if (archive_read_support_format_zip_seekable(a.get()) != ARCHIVE_OK ||
+      archive_read_open_memory(a.get(), data.data(), data.size()) != ARCHIVE_OK) {
+    throw Error(OpenFailure(data, name, a.get()));
+  }
+  ReadMembers(a.get(), name, data.size(), keys, &npz.arrays_);
   return npz;
 }
 

@@ -11,6 +11,8 @@
 // a clean end, silently dropping the rest. A file without its end-of-central-directory record
 // is therefore always reported as truncated or corrupt.
 //
+// Thread safety: no shared state; any number of threads may read and write archives at once.
+//
 // Writing is byte-deterministic: members in the order given, DOS time 1980-01-01 00:00 (as
 // numpy writes), no timestamps, uid/gid 0, mode 0644 — the same bytes on every run and in
 // every time zone (for one libarchive/zlib build).
@@ -30,8 +32,15 @@ namespace ikeer::io {
 class NpzFile {
  public:
   static NpzFile Read(const std::string& path);
+  // Reads only the members named in `keys`; the others are skipped unparsed (so, e.g., a body
+  // model file's pickled or float16 members do not matter) and keys the archive lacks are
+  // simply absent (Get reports them). The archive's structure is still checked throughout:
+  // truncation, non-.npy and duplicate members are errors; skipped data is not CRC-checked.
+  static NpzFile Read(const std::string& path, const std::vector<std::string>& keys);
   // Parses an archive already in memory; `name` stands for the path in error messages.
   static NpzFile FromBytes(std::string_view data, const std::string& name);
+  static NpzFile FromBytes(std::string_view data, const std::string& name,
+                           const std::vector<std::string>& keys);
 
   bool Has(const std::string& key) const { return arrays_.count(key) > 0; }
   // Throws Error "<path>: missing key '<key>' (has: a, b, c)".
@@ -41,13 +50,19 @@ class NpzFile {
   const std::string& path() const { return path_; }
 
  private:
+  // `keys` == nullptr reads every member.
+  static NpzFile ReadFile(const std::string& path, const std::vector<std::string>* keys);
+  static NpzFile ReadMemory(std::string_view data, const std::string& name,
+                            const std::vector<std::string>* keys);
+
   std::string path_;
   std::map<std::string, NpyArray> arrays_;
 };
 
 enum class NpzCompression { kStored, kDeflated };
 
-// The archive bytes WriteNpz would write. Keys must be non-empty and unique.
+// The archive bytes WriteNpz would write. Keys must be non-empty, unique and printable ASCII
+// (libarchive cannot read other names back in the C locale).
 std::string SerializeNpz(const std::vector<std::pair<std::string, NpyArray>>& arrays,
                          NpzCompression compression = NpzCompression::kStored);
 

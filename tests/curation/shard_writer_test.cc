@@ -146,7 +146,8 @@ for key, s in samples.items():
     assert list(s) == ["motion.npy", "dof.npy", "json", "audio.wav"], list(s)
     motion = np.load(io.BytesIO(s["motion.npy"]))
     assert motion.dtype == np.float32 and motion.shape == (i + 1, 3)
-    assert np.array_equal(motion, (np.arange(3 * (i + 1), dtype=np.float32) * 0.25 - i).reshape(i + 1, 3))
+    expected = np.arange(3 * (i + 1), dtype=np.float32) * 0.25 - i
+    assert np.array_equal(motion, expected.reshape(i + 1, 3))
     dof = np.load(io.BytesIO(s["dof.npy"]))
     assert dof.shape == (29,) and np.all(dof == np.float32(0.5 * i))
 print("OK", len(seen))

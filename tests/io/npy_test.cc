@@ -138,6 +138,11 @@ arrays = {
     'u_2d': np.array([['neutral', 'male'], ['female', '']]),
     'f4_special': np.array([np.inf, -np.inf, -0.0, 1e-45, 3.4e38, np.nan], np.float32),
     'f8_special': np.array([np.nan, -0.0, 5e-324, 1.7976931348623157e308]),
+    'i1_1d': np.array([-128, -1, 0, 127], np.int8),
+    'i2_2d': np.array([[-32768, 1], [2, 32767]], np.int16),
+    'u2_1d': np.array([0, 65535, 7], np.uint16),
+    'u4_2d': np.array([[0, 4294967295], [1, 2]], np.uint32),
+    'u8_1d': np.array([0, 2**63 - 1], np.uint64),
 }
 with open(os.path.join(out, 'manifest.tsv'), 'w') as m:
     for name, a in arrays.items():
@@ -150,11 +155,15 @@ with open(os.path.join(out, 'manifest.tsv'), 'w') as m:
   auto r = RunPython(script, dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::vector<std::string> lines = ReadManifest(dir / "manifest.tsv");
-  ASSERT_EQ(lines.size(), 16u * 3u);
+  ASSERT_EQ(lines.size(), 21u * 3u);
   for (const std::string& line : lines) {
     const std::string file = Split(line, '\t')[0];
     const NpyArray a = ReadNpyFile((dir / file).string());
     ExpectMatchesManifest(a, line);
+    // What numpy wrote as version 1.0, we write back byte for byte.
+    if (file.find("_v1.npy") != std::string::npos) {
+      EXPECT_TRUE(SerializeNpy(a) == ReadTextFile(dir / file)) << file;
+    }
   }
   // The BEAT2 scalars as a caller uses them.
   EXPECT_EQ(ReadNpyFile((dir / "u9_0d_v1.npy").string()).ScalarString("model"), "smplx2020");
@@ -473,6 +482,11 @@ TEST(NpyTest, TypedAccessConvertsAndChecks) {
             (std::vector<int64_t>{1, 0, 1}));
   EXPECT_EQ(NpyArray::FromInt32s({2}, {-7, 2147483647}).ToDoubles(),
             (std::vector<double>{-7.0, 2147483647.0}));
+  NpyArray u8 = NpyArray::FromInt64s({2}, {5, -1});  // bit pattern of 2^64 - 1 as <u8
+  u8.dtype = DType::kUInt64;
+  EXPECT_EQ(u8.ToDoubles()[1], 18446744073709551615.0);
+  EXPECT_THAT([&] { u8.ToInt64s("ids"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("ids: element 1 of the <u8 array")));
 
   const NpyArray s = NpyArray::FromString("smplx2020");
   EXPECT_EQ(s.descr(), "<U9");

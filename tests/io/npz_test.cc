@@ -164,6 +164,11 @@ with warnings.catch_warnings():
 with zipfile.ZipFile(P('short_member.npz'), 'w') as z:
     z.writestr('a.npy', npy_bytes(np.arange(10.0))[:-5])
 np.savez(P('empty.npz'))
+# A body-model-like file: the members a loader needs beside ones we refuse.
+np.savez(P('model_like.npz'), v_template=np.arange(12.0).reshape(4, 3),
+         part2num=np.array([{'a': 1}], dtype=object), f=np.array([[0, 1, 2]], np.uint32),
+         kintree_table=np.array([[4294967295, 0], [0, 1]], np.int64),
+         weights_f16=np.zeros(3, np.float16))
 np.savez(P('nonascii.npz'), **{'pos\u00e9': np.arange(2)})
 with open(P('notzip.npz'), 'w') as f:
     f.write('this is not a zip archive\n' * 10)
@@ -357,6 +362,7 @@ TEST_F(NpzTest, RejectsUnsupportedMembersAndArchives) {
   ExpectReadError(Path("notzip.npz"), {"not an .npz (zip) archive"});
   ExpectReadError(Path("single.npz"), {"single .npy array, not an .npz"});
   ExpectReadError(Path("does_not_exist.npz"), {"cannot open"});
+  ExpectReadError(dir_->path().string(), {"not a regular file"});
   // A non-ASCII key is readable only in a UTF-8 locale (tests run in the C locale).
   try {
     EXPECT_TRUE(NpzFile::Read(Path("nonascii.npz")).Has("pos\xc3\xa9"));
@@ -364,6 +370,27 @@ TEST_F(NpzTest, RejectsUnsupportedMembersAndArchives) {
     EXPECT_THAT(e.what(), HasSubstr("nonascii.npz: unreadable member header"));
     EXPECT_THAT(e.what(), HasSubstr("keys must be ASCII"));
   }
+}
+
+TEST_F(NpzTest, ReadsOnlyTheRequestedKeys) {
+  const std::string path = Path("model_like.npz");
+  ExpectReadError(path, {"model_like.npz:part2num.npy", "object array"});
+  const std::vector<std::string> keys = {"v_template", "kintree_table", "f", "absent"};
+  const NpzFile npz = NpzFile::Read(path, keys);
+  EXPECT_EQ(npz.Keys(), (std::vector<std::string>{"f", "kintree_table", "v_template"}));
+  EXPECT_EQ(npz.Get("f").descr(), "<u4");
+  EXPECT_EQ(npz.Get("f").ToInt64s(), (std::vector<int64_t>{0, 1, 2}));
+  EXPECT_EQ(npz.Get("kintree_table").ToInt64s(), (std::vector<int64_t>{4294967295LL, 0, 0, 1}));
+  EXPECT_EQ(npz.Get("v_template").ToDoubles()[11], 11.0);
+  EXPECT_THAT([&] { npz.Get("absent"); }, ThrowsMessage<Error>(HasSubstr("missing key 'absent'")));
+  // The same from memory; and structure is still checked for skipped members.
+  EXPECT_EQ(NpzFile::FromBytes(ReadTextFile(path), "m.npz", keys).Keys().size(), 3u);
+  EXPECT_TRUE(NpzFile::FromBytes(ReadTextFile(path), "m.npz", {}).Keys().empty());
+  ExpectReadError(Path("duplicate.npz"), {"duplicate member 'a.npy'"});
+  EXPECT_THAT([&] { NpzFile::Read(Path("duplicate.npz"), {"b"}); },
+              ThrowsMessage<Error>(HasSubstr("duplicate member 'a.npy'")));
+  EXPECT_THAT([&] { NpzFile::Read(Path("nonnpy.npz"), {"a"}); },
+              ThrowsMessage<Error>(HasSubstr("readme.txt")));
 }
 
 // The arrays both sides build from the same formula (i * 0.37 - 5 in IEEE double).

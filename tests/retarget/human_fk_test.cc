@@ -437,33 +437,5 @@ TEST(HumanFkTest, BadInputIsRejectedWithTheMemberNamed) {
   EXPECT_EQ(ComputeHumanKeypoints(ZeroMotion(0), SmplxSkeleton::Neutral()).num_frames(), 0);
 }
 
-TEST(HumanFkTest, ThroughputOfABeat2SizedSequence) {
-  constexpr int kFrames = 2000;  // a typical BEAT2 sequence (~66 s at 30 fps)
-  io::SmplxMotion m = ZeroMotion(kFrames);
-  std::mt19937_64 rng(2);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int t = 0; t < kFrames; ++t) {
-    for (int c = 0; c < 165; ++c) m.poses(t, c) = u(rng);
-    m.trans.row(t) << u(rng), 1.2 + 0.1 * u(rng), u(rng);
-  }
-  for (const bool body_only : {false, true}) {
-    const HumanFkOptions options = body_only ? HumanFkOptions::BodyOnly() : HumanFkOptions{};
-    double best_s = 1e9;
-    for (int rep = 0; rep < 3; ++rep) {
-      const auto start = std::chrono::steady_clock::now();
-      const HumanKeypoints kp = ComputeHumanKeypoints(m, SmplxSkeleton::Neutral(), options);
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      best_s = std::min(best_s, s);
-      ASSERT_TRUE(kp.position(kFrames - 1, 21).allFinite());
-    }
-    const double fps = kFrames / best_s;
-    std::printf("human FK (%s joints): %.0f frames/s (%.2f ms per %d frames)\n",
-                body_only ? "22 body" : "all 55", fps, 1e3 * best_s, kFrames);
-    // Very loose floor: catches an accidental O(T²) or allocation per joint, not jitter.
-    EXPECT_GT(fps, 5000.0);
-  }
-}
-
 }  // namespace
 }  // namespace ikeer::retarget

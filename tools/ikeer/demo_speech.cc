@@ -200,7 +200,7 @@ SpeechTrack SynthesizeSpeech(const Voice& voice, double duration_s, uint64_t see
   std::vector<double> mix(n);
   for (int64_t i = 0; i < n; ++i) {
     const double floor_noise = 5e-4 * noise_rng.Uniform(-1.0, 1.0);
-    mix[i] = voiced_scale * voiced[i] + 1.6 * frication[i] + floor_noise;
+    mix[i] = voiced_scale * voiced[i] + 0.5 * frication[i] + floor_noise;
     out_peak = std::max(out_peak, std::abs(mix[i]));
   }
   const double final_scale = out_peak > 0.6 ? 0.6 / out_peak : 1.0;

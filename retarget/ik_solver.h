@@ -1,0 +1,142 @@
+// Per-frame inverse kinematics of a floating-base robot with Ceres: the root position and the
+// joints that best place a set of robot points and orient a set of robot frames,
+//
+//   min_{p_WR, q}  Σ_i w_i^p ‖p_i* − p_i(p_WR, q)‖²  +  w_i^r ‖R_i* − R_i(q)‖²_F
+//                  + w_reg ‖q − q_ref‖²,      lower ≤ q ≤ upper   (URDF limits),
+//
+// with the root orientation R_WR given (retargeting inherits it from the human). The costs use
+// the robot model's analytic Jacobians (robot_kinematics.h): one FK pass per evaluation, no
+// autodiff. The regulariser pulls toward a reference (the previous frame) so redundant or
+// unreachable directions stay put instead of drifting; a cold start has none.
+//
+//   IkSolver solver(model, tasks, IkOptions{});   // one per thread: owns a ceres::Problem
+//   Eigen::Vector3d p_WR = ...;  Eigen::VectorXd q = ...;         // start (clamped to limits)
+//   solver.Solve(R_WR, targets.positions(t), targets.rotations(t), &q_prev, 10, &p_WR, &q);
+//
+//   IkSequence run = SolveIkSequence(&solver, targets, 0, targets.frames(), q_start);
+//
+// Residuals: 3 per position task, √w (p − p*); 3 per rotation task, √w · 2√2 · v with (w_e, v)
+// the unit quaternion (w_e >= 0) of the error rotation R R*ᵀ — its square is 8 sin²(θ/2), which
+// is exactly ‖R − R*‖²_F, with a third of the rows of vec(R − R*); and num_q regularisation
+// rows. Tasks with weight 0 contribute no rows. Derivatives, for joint j with world axis a_j
+// and origin o_j on the task's path:
+//   ∂p/∂q_j = a_j × (p − o_j),  ∂p/∂p_WR = I,  ∂(2√2 v)/∂q_j = √2 (w_e a_j − v × a_j).
+//
+// Thread safety: not thread-safe (the Problem and the FK workspace are mutable members); build
+// one solver per worker thread. Deterministic: single-threaded Ceres, fixed options.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "retarget/robot_kinematics.h"
+#include "retarget/robot_model.h"
+#include "retarget/robot_trajectory.h"
+
+namespace ceres {
+class Problem;
+}
+
+namespace ikeer::retarget {
+
+class RetargetTargets;
+
+// One tracked robot point and frame (a keypoint).
+struct IkTask {
+  std::string name;                               // for messages and reports
+  int body = 0;                                   // body carrying the point
+  Eigen::Vector3d p_BP = Eigen::Vector3d::Zero();  // the point, in that body's frame
+  int frame = 0;                                  // model frame whose orientation is tracked
+  double position_weight = 0.0;
+  double rotation_weight = 0.0;
+};
+
+struct IkOptions {
+  int max_iterations = 10;         // per warm-started frame
+  int cold_start_iterations = 60;  // the first frame of a run (no previous frame to start from)
+  double regularization = 1e-3;    // w_reg (per rad²) toward the previous frame; 0 when cold
+  // DENSE_NORMAL_CHOLESKY when false (faster on these tall, well-conditioned systems).
+  bool dense_qr = false;
+  double function_tolerance = 1e-12;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+};
+
+struct IkFrameResult {
+  int iterations = 0;  // Ceres steps taken (successful + unsuccessful)
+  double cost = 0.0;   // ½ Σ residual², Ceres' convention
+  bool usable = true;  // Ceres returned a usable solution
+};
+
+// Per-task errors of one frame.
+struct IkTaskErrors {
+  std::vector<double> position_m;    // ‖p* − p‖ per task
+  std::vector<double> rotation_rad;  // geodesic angle between R* and R per task
+};
+
+class IkSolver {
+ public:
+  // `model` must outlive the solver. Throws Error for a task on a body or frame the model
+  // lacks, or with negative / non-finite weights, naming the task.
+  IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkOptions& options);
+  ~IkSolver();
+  IkSolver(const IkSolver&) = delete;
+  IkSolver& operator=(const IkSolver&) = delete;
+
+  const RobotModel& model() const { return model_; }
+  const std::vector<IkTask>& tasks() const { return tasks_; }
+  const IkOptions& options() const { return options_; }
+  int num_tasks() const { return static_cast<int>(tasks_.size()); }
+  int num_residuals() const { return num_residuals_; }
+
+  // Solves one frame. p_WR and q hold the start on input (q is clamped into the limits first)
+  // and the solution on output. p_W_target / R_W_target: num_tasks() entries each (entries of
+  // tasks with weight 0 are not read). q_reference: the regulariser's reference, or null for
+  // none. Throws Error when q has the wrong size.
+  IkFrameResult Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
+                      const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference,
+                      int max_iterations, Eigen::Vector3d* p_WR, Eigen::VectorXd* q);
+
+  // Errors of every task (whatever its weight) at the pose (R_WR, p_WR, q).
+  IkTaskErrors Errors(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                      const Eigen::VectorXd& q, const Eigen::Vector3d* p_W_target,
+                      const Eigen::Matrix3d* R_W_target);
+
+  // The q closest to `q` inside the joint limits.
+  Eigen::VectorXd ClampToLimits(const Eigen::VectorXd& q) const;
+
+  struct FrameState;  // the current frame's targets, read by the cost (ik_solver.cc)
+
+ private:
+  const RobotModel& model_;
+  std::vector<IkTask> tasks_;
+  IkOptions options_;
+  int num_residuals_ = 0;
+  Eigen::VectorXd lower_;
+  Eigen::VectorXd upper_;
+  std::unique_ptr<FrameState> state_;
+  RobotData<double> error_data_;  // FK workspace of Errors()
+  std::vector<double> root_;  // parameter block 0: p_WR (3)
+  std::vector<double> q_;     // parameter block 1: q (num_q)
+  std::unique_ptr<ceres::Problem> problem_;
+};
+
+// A solved run of frames.
+struct IkSequence {
+  RobotTrajectory trajectory;     // fps, p_WR, R_WR, q (contacts left empty)
+  std::vector<int> iterations;    // per frame
+  Eigen::MatrixXd position_error;  // (frames, tasks) m
+  Eigen::MatrixXd rotation_error;  // (frames, tasks) rad
+  int unusable_frames = 0;        // frames where Ceres reported no usable solution
+};
+
+// Solves frames [begin, end) of `targets` in order (tasks in keypoint order, one per keypoint):
+// the first frame cold from q_start (clamped) with the root placed on task 0's target (task 0
+// must be on the root body), without regularisation and with cold_start_iterations; every
+// later frame warm-started from, and regularised toward, the previous solution.
+IkSequence SolveIkSequence(IkSolver* solver, const RetargetTargets& targets, int begin, int end,
+                           const Eigen::VectorXd& q_start);
+
+}  // namespace ikeer::retarget

@@ -1,0 +1,131 @@
+#include "retarget/retarget_targets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "io/error.h"
+
+namespace ikeer::retarget {
+namespace {
+
+double Quantile(std::vector<double>* v, double q) {
+  std::sort(v->begin(), v->end());
+  const double pos = q * static_cast<double>(v->size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v->size() - 1);
+  return (*v)[lo] + (pos - static_cast<double>(lo)) * ((*v)[hi] - (*v)[lo]);
+}
+
+}  // namespace
+
+RetargetTargets::RetargetTargets(double fps, int frames, int num_keypoints)
+    : fps_(fps),
+      frames_(frames),
+      num_keypoints_(num_keypoints),
+      p_W_(static_cast<size_t>(frames) * static_cast<size_t>(num_keypoints),
+           Eigen::Vector3d::Zero()),
+      R_WF_(static_cast<size_t>(frames) * static_cast<size_t>(num_keypoints),
+            Eigen::Matrix3d::Identity()),
+      R_WR_(static_cast<size_t>(frames), Eigen::Matrix3d::Identity()) {}
+
+size_t RetargetTargets::Index(int t, int k) const {
+  if (t < 0 || t >= frames_ || k < 0 || k >= num_keypoints_) {
+    throw Error("RetargetTargets: frame " + std::to_string(t) + ", keypoint " +
+                std::to_string(k) + " is out of range (" + std::to_string(frames_) +
+                " frames, " + std::to_string(num_keypoints_) + " keypoints)");
+  }
+  return static_cast<size_t>(t) * static_cast<size_t>(num_keypoints_) + static_cast<size_t>(k);
+}
+
+size_t RetargetTargets::FrameIndex(int t) const {
+  if (t < 0 || t >= frames_) {
+    throw Error("RetargetTargets: frame " + std::to_string(t) + " is out of range (" +
+                std::to_string(frames_) + " frames)");
+  }
+  return static_cast<size_t>(t);
+}
+
+RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScaling& scaling,
+                                       const HumanKeypoints& human, const FootContacts& contacts) {
+  const int T = human.num_frames();
+  const int K = map.num_keypoints();
+  for (const Keypoint& kp : map.keypoints()) {
+    if (!human.has_joint(kp.human_joint)) {
+      throw Error("keypoint map " + map.path().string() + ": keypoint '" + kp.name +
+                  "' needs SMPL-X joint '" + std::string(SmplxJointName(kp.human_joint)) +
+                  "', which the human FK did not compute");
+    }
+  }
+  if (contacts.contacts.rows() != T || contacts.contacts.cols() != 2) {
+    throw Error("ComputeRetargetTargets: contacts are " + std::to_string(contacts.contacts.rows()) +
+                "x" + std::to_string(contacts.contacts.cols()) + ", the motion has " +
+                std::to_string(T) + " frames (need Tx2)");
+  }
+  if (scaling.chains.size() != map.chains().size()) {
+    throw Error("ComputeRetargetTargets: the scaling has " + std::to_string(scaling.chains.size()) +
+                " chains, keypoint map " + map.path().string() + " has " +
+                std::to_string(map.chains().size()));
+  }
+
+  RetargetTargets out(human.fps(), T, K);
+  const std::vector<Keypoint>& kps = map.keypoints();
+  const int root_joint = kps[static_cast<size_t>(map.root())].human_joint;
+  for (int t = 0; t < T; ++t) {
+    out.mutable_root_rotation(t) = human.orientation(t, root_joint) * map.R_JR();
+    for (int k = 0; k < K; ++k) {
+      const Keypoint& kp = kps[static_cast<size_t>(k)];
+      out.mutable_rotation(t, k) = human.orientation(t, kp.human_joint) * kp.R_JF;
+      Eigen::Vector3d& p = out.mutable_position(t, k);
+      switch (kp.offset) {
+        case Keypoint::Offset::kRoot:
+          p = scaling.root_scale * human.position(t, kp.human_joint);
+          break;
+        case Keypoint::Offset::kScaled: {
+          const int pj = kps[static_cast<size_t>(kp.parent)].human_joint;
+          p = out.position(t, kp.parent) +
+              scaling.chains[static_cast<size_t>(kp.chain)].scale *
+                  (human.position(t, kp.human_joint) - human.position(t, pj));
+          break;
+        }
+        case Keypoint::Offset::kRigid:
+          p = out.position(t, kp.parent) + out.rotation(t, kp.parent) * kp.p_FparentP;
+          break;
+      }
+    }
+  }
+
+  // Ground: one vertical shift puts the anchors' soles on z = 0 where the feet are planted.
+  std::vector<double> planted;
+  std::vector<double> all;
+  bool has_anchor = false;
+  for (int k = 0; k < K; ++k) {
+    const Keypoint& kp = kps[static_cast<size_t>(k)];
+    if (kp.contact_side < 0) continue;
+    has_anchor = true;
+    for (int t = 0; t < T; ++t) {
+      const double d = out.position(t, k).z() - kp.sole_height;
+      all.push_back(d);
+      if (contacts.contacts(t, kp.contact_side) > 0.5) planted.push_back(d);
+    }
+  }
+  double shift = 0.0;
+  if (!planted.empty()) {
+    out.anchor_samples = static_cast<int>(planted.size());
+    shift = Quantile(&planted, 0.5);
+  } else if (has_anchor && !all.empty()) {
+    out.ground_from_contacts = false;
+    out.anchor_samples = static_cast<int>(all.size());
+    shift = Quantile(&all, 0.05);
+  } else {
+    out.ground_from_contacts = false;
+    shift = scaling.root_scale * contacts.ground_z;
+  }
+  out.ground_shift_z = shift;
+  for (int t = 0; t < T; ++t) {
+    for (int k = 0; k < K; ++k) out.mutable_position(t, k).z() -= shift;
+  }
+  return out;
+}
+
+}  // namespace ikeer::retarget

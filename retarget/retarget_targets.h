@@ -1,0 +1,76 @@
+// Per-frame robot targets built from one human sequence: where each keypoint's robot point
+// should be and how each keypoint's rotation link should be oriented, in the robot's world
+// frame W with the floor at z = 0, plus the root orientation the robot inherits from the human.
+// Both retargeting stages (ik_init, ikeer_refine) track these; the metrics (G_MPJPE) compare
+// the robot against them.
+//
+//   const FootContacts contacts = DetectFootContacts(human);
+//   const HumanScaling scaling = ComputeHumanScaling(map, human.skeleton());
+//   const RetargetTargets targets = ComputeRetargetTargets(map, scaling, human, contacts);
+//   targets.position(t, k);  targets.rotation(t, k);  targets.root_rotation(t);
+//
+// Construction, frame by frame, keypoints in map order (parents first; see keypoint_map.h):
+//   R*_WF(k)  = R_WJ_k(t) · R_JF(k)                    every keypoint
+//   R_WR      = R_WJ_root(t) · R_JR                    the root's orientation (not solved for)
+//   p*(root)  = s_root · p_WJ_root(t)
+//   p*(k)     = p*(parent) + s_chain · (p_WJ_k(t) − p_WJ_parent(t))   chain: <c>
+//   p*(k)     = p*(parent) + R*_WF(parent) · p_FparentP(k)           chain: rigid
+// Ground: every target is then lowered by one constant shift Δz chosen so the robot's soles
+// meet the floor z = 0 where the human's feet are planted. The anchors are the keypoints on a
+// robot foot; on the frames where that foot is in contact (FootContacts), an anchor's target
+// should sit at its sole height (its height above the sole with the foot flat), so
+//   Δz = median over anchors k and their contact frames t of (p*_z(t, k) − sole_height(k)).
+// Without contact frames Δz uses the 5th percentile over all frames instead; a map without
+// anchors falls back to s_root · human ground height (FootContacts::ground_z).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "retarget/ground_contact.h"
+#include "retarget/human_fk.h"
+#include "retarget/human_scaling.h"
+#include "retarget/keypoint_map.h"
+
+namespace ikeer::retarget {
+
+class RetargetTargets {
+ public:
+  RetargetTargets() = default;
+  RetargetTargets(double fps, int frames, int num_keypoints);
+
+  double fps() const { return fps_; }
+  int frames() const { return frames_; }
+  int num_keypoints() const { return num_keypoints_; }
+
+  const Eigen::Vector3d& position(int t, int k) const { return p_W_[Index(t, k)]; }
+  const Eigen::Matrix3d& rotation(int t, int k) const { return R_WF_[Index(t, k)]; }
+  const Eigen::Matrix3d& root_rotation(int t) const { return R_WR_[FrameIndex(t)]; }
+  Eigen::Vector3d& mutable_position(int t, int k) { return p_W_[Index(t, k)]; }
+  Eigen::Matrix3d& mutable_rotation(int t, int k) { return R_WF_[Index(t, k)]; }
+  Eigen::Matrix3d& mutable_root_rotation(int t) { return R_WR_[FrameIndex(t)]; }
+  // The num_keypoints() targets of frame t, contiguous (for the IK solver).
+  const Eigen::Vector3d* positions(int t) const { return &p_W_[Index(t, 0)]; }
+  const Eigen::Matrix3d* rotations(int t) const { return &R_WF_[Index(t, 0)]; }
+
+  double ground_shift_z = 0.0;      // Δz subtracted from every target (m)
+  bool ground_from_contacts = true;  // Δz came from contact frames (not a fallback)
+  int anchor_samples = 0;           // (frame, anchor) pairs that decided Δz
+
+ private:
+  size_t Index(int t, int k) const;
+  size_t FrameIndex(int t) const;
+
+  double fps_ = 30.0;
+  int frames_ = 0;
+  int num_keypoints_ = 0;
+  std::vector<Eigen::Vector3d> p_W_;   // frame-major: [t · K + k]
+  std::vector<Eigen::Matrix3d> R_WF_;  // frame-major
+  std::vector<Eigen::Matrix3d> R_WR_;  // per frame
+};
+
+// Throws Error when `human` lacks a joint the map uses or `contacts` has the wrong shape.
+RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScaling& scaling,
+                                       const HumanKeypoints& human, const FootContacts& contacts);
+
+}  // namespace ikeer::retarget
