@@ -363,7 +363,6 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       if (f.encoded.samples.empty()) {
         ledger.CommitKept("", {row});
       } else {
-        // The sequence's ledger row waits for the shard that holds its last sample.
         auto& writer = writers[f.ref.split];
         if (!writer) {
           writer = std::make_unique<ShardWriter>(
@@ -372,12 +371,11 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
         }
         const std::string last_key = f.encoded.samples.back().key;
         waiting.emplace(last_key, std::move(row));
-        for (size_t k = 0; k < f.encoded.samples.size(); ++k) {
-          for (const FinishedShard& s : writer->Add(f.encoded.samples[k])) {
-            commit_finished_shard(s);
-          }
-          FaultPoint("sample_added");
+        // All pieces of a sequence go into one shard, so its ledger commit is one step.
+        for (const FinishedShard& s : writer->AddGroup(f.encoded.samples)) {
+          commit_finished_shard(s);
         }
+        FaultPoint("sample_added");
       }
     } else {
       d == Decision::kDrop ? ++dropped : ++failed;

@@ -45,8 +45,8 @@ FootContacts DetectFootContacts(const HumanKeypoints& human, const FootContactOp
   if (T <= 0) throw Error("DetectFootContacts: the human motion has no frames");
   for (int j : kContactJoints) {
     if (!human.has_joint(j)) {
-      throw Error("DetectFootContacts: the human keypoints lack SMPL-X joint " +
-                  std::to_string(j) + " (" + std::string(SmplxJointName(j)) + ")");
+      throw Error("DetectFootContacts: the human keypoints lack SMPL-X joint " + std::to_string(j) +
+                  " (" + std::string(SmplxJointName(j)) + ")");
     }
   }
   const double max_step = options.max_step_m * 30.0 / human.fps();
@@ -103,7 +103,8 @@ FootContacts DetectFootContacts(const HumanKeypoints& human, const FootContactOp
   }
   for (int t = 0; t < T; ++t) {
     for (int side = 0; side < 2; ++side) {
-      const bool planted = out.joint_contacts(t, side) > 0.5 || out.joint_contacts(t, 2 + side) > 0.5;
+      const bool planted =
+          out.joint_contacts(t, side) > 0.5 || out.joint_contacts(t, 2 + side) > 0.5;
       out.contacts(t, side) = planted ? 1.0 : 0.0;
     }
   }

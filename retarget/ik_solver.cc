@@ -164,8 +164,9 @@ IkSolver::IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkO
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  problem_->AddResidualBlock(new IkCost(model_, tasks_, *state_, num_residuals_), nullptr,
-                             root_.data(), q_.data());
+  IkCost* cost = new IkCost(model_, tasks_, *state_, num_residuals_);
+  cost_ = cost;
+  problem_->AddResidualBlock(cost, nullptr, root_.data(), q_.data());
   for (int j = 0; j < model.num_q(); ++j) {
     if (std::isfinite(lower_(j))) problem_->SetParameterLowerBound(q_.data(), j, lower_(j));
     if (std::isfinite(upper_(j))) problem_->SetParameterUpperBound(q_.data(), j, upper_(j));
@@ -183,21 +184,12 @@ Eigen::VectorXd IkSolver::ClampToLimits(const Eigen::VectorXd& q) const {
 }
 
 IkFrameResult IkSolver::Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
-                              const Eigen::Matrix3d* R_W_target,
-                              const Eigen::VectorXd* q_reference, int max_iterations,
-                              Eigen::Vector3d* p_WR, Eigen::VectorXd* q) {
+                              const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference,
+                              int max_iterations, Eigen::Vector3d* p_WR, Eigen::VectorXd* q) {
   const Eigen::VectorXd q0 = ClampToLimits(*q);
   for (int a = 0; a < 3; ++a) root_[static_cast<size_t>(a)] = (*p_WR)(a);
   for (int j = 0; j < model_.num_q(); ++j) q_[static_cast<size_t>(j)] = q0(j);
-  state_->R_WR = R_WR;
-  state_->p_W_target = p_W_target;
-  state_->R_W_target = R_W_target;
-  if (q_reference != nullptr && options_.regularization > 0.0) {
-    state_->q_reference = *q_reference;
-    state_->sqrt_regularization = std::sqrt(options_.regularization);
-  } else {
-    state_->sqrt_regularization = 0.0;
-  }
+  SetFrame(R_WR, p_W_target, R_W_target, q_reference);
 
   ceres::Solver::Options so;
   so.linear_solver_type = options_.dense_qr ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
@@ -223,6 +215,44 @@ IkFrameResult IkSolver::Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d
     *q = q0;
   }
   return result;
+}
+
+void IkSolver::SetFrame(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
+                        const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference) {
+  state_->R_WR = R_WR;
+  state_->p_W_target = p_W_target;
+  state_->R_W_target = R_W_target;
+  if (q_reference != nullptr && options_.regularization > 0.0) {
+    if (q_reference->size() != model_.num_q()) {
+      throw Error("IkSolver: q_reference has " + std::to_string(q_reference->size()) +
+                  " entries, robot '" + model_.name() + "' has " + std::to_string(model_.num_q()));
+    }
+    state_->q_reference = *q_reference;
+    state_->sqrt_regularization = std::sqrt(options_.regularization);
+  } else {
+    state_->sqrt_regularization = 0.0;
+  }
+}
+
+void IkSolver::Evaluate(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                        const Eigen::VectorXd& q, const Eigen::Vector3d* p_W_target,
+                        const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference,
+                        Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
+  if (q.size() != model_.num_q()) ClampToLimits(q);  // throws the size error
+  SetFrame(R_WR, p_W_target, R_W_target, q_reference);
+  const int nq = model_.num_q();
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor J_root(num_residuals_, 3);
+  RowMajor J_q(num_residuals_, nq);
+  residuals->resize(num_residuals_);
+  const double* parameters[2] = {p_WR.data(), q.data()};
+  double* jacobians[2] = {J_root.data(), J_q.data()};
+  cost_->Evaluate(parameters, residuals->data(), jacobian != nullptr ? jacobians : nullptr);
+  if (jacobian != nullptr) {
+    jacobian->resize(num_residuals_, 3 + nq);
+    jacobian->leftCols(3) = J_root;
+    jacobian->rightCols(nq) = J_q;
+  }
 }
 
 IkTaskErrors IkSolver::Errors(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
@@ -285,7 +315,8 @@ IkSequence SolveIkSequence(IkSolver* solver, const RetargetTargets& targets, int
     out.trajectory.p_WR.row(i) = p_WR.transpose();
     out.trajectory.R_WR[static_cast<size_t>(i)] = Eigen::Quaterniond(R_WR).normalized();
     out.trajectory.q.row(i) = q.transpose();
-    const IkTaskErrors e = solver->Errors(R_WR, p_WR, q, targets.positions(t), targets.rotations(t));
+    const IkTaskErrors e =
+        solver->Errors(R_WR, p_WR, q, targets.positions(t), targets.rotations(t));
     for (int k = 0; k < K; ++k) {
       out.position_error(i, k) = e.position_m[static_cast<size_t>(k)];
       out.rotation_error(i, k) = e.rotation_rad[static_cast<size_t>(k)];

@@ -36,8 +36,9 @@
 #include "retarget/robot_trajectory.h"
 
 namespace ceres {
+class CostFunction;
 class Problem;
-}
+}  // namespace ceres
 
 namespace ikeer::retarget {
 
@@ -45,10 +46,10 @@ class RetargetTargets;
 
 // One tracked robot point and frame (a keypoint).
 struct IkTask {
-  std::string name;                               // for messages and reports
-  int body = 0;                                   // body carrying the point
+  std::string name;                                // for messages and reports
+  int body = 0;                                    // body carrying the point
   Eigen::Vector3d p_BP = Eigen::Vector3d::Zero();  // the point, in that body's frame
-  int frame = 0;                                  // model frame whose orientation is tracked
+  int frame = 0;                                   // model frame whose orientation is tracked
   double position_weight = 0.0;
   double rotation_weight = 0.0;
 };
@@ -59,9 +60,10 @@ struct IkOptions {
   double regularization = 1e-3;    // w_reg (per rad²) toward the previous frame; 0 when cold
   // DENSE_NORMAL_CHOLESKY when false (faster on these tall, well-conditioned systems).
   bool dense_qr = false;
-  double function_tolerance = 1e-12;
-  double gradient_tolerance = 1e-12;
-  double parameter_tolerance = 1e-10;
+  // Ceres' convergence tests (relative cost change, gradient max-norm, relative step).
+  double function_tolerance = 1e-8;
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
 };
 
 struct IkFrameResult {
@@ -104,12 +106,22 @@ class IkSolver {
                       const Eigen::VectorXd& q, const Eigen::Vector3d* p_W_target,
                       const Eigen::Matrix3d* R_W_target);
 
+  // The residuals and their Jacobian (num_residuals() x (3 + num_q): the p_WR columns, then q)
+  // at a pose, exactly as the solver sees them; for diagnostics and tests. Arguments as Solve.
+  void Evaluate(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR, const Eigen::VectorXd& q,
+                const Eigen::Vector3d* p_W_target, const Eigen::Matrix3d* R_W_target,
+                const Eigen::VectorXd* q_reference, Eigen::VectorXd* residuals,
+                Eigen::MatrixXd* jacobian);
+
   // The q closest to `q` inside the joint limits.
   Eigen::VectorXd ClampToLimits(const Eigen::VectorXd& q) const;
 
   struct FrameState;  // the current frame's targets, read by the cost (ik_solver.cc)
 
  private:
+  void SetFrame(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
+                const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference);
+
   const RobotModel& model_;
   std::vector<IkTask> tasks_;
   IkOptions options_;
@@ -118,18 +130,19 @@ class IkSolver {
   Eigen::VectorXd upper_;
   std::unique_ptr<FrameState> state_;
   RobotData<double> error_data_;  // FK workspace of Errors()
-  std::vector<double> root_;  // parameter block 0: p_WR (3)
-  std::vector<double> q_;     // parameter block 1: q (num_q)
+  std::vector<double> root_;      // parameter block 0: p_WR (3)
+  std::vector<double> q_;         // parameter block 1: q (num_q)
   std::unique_ptr<ceres::Problem> problem_;
+  const ceres::CostFunction* cost_ = nullptr;  // owned by problem_
 };
 
 // A solved run of frames.
 struct IkSequence {
-  RobotTrajectory trajectory;     // fps, p_WR, R_WR, q (contacts left empty)
-  std::vector<int> iterations;    // per frame
+  RobotTrajectory trajectory;      // fps, p_WR, R_WR, q (contacts left empty)
+  std::vector<int> iterations;     // per frame
   Eigen::MatrixXd position_error;  // (frames, tasks) m
   Eigen::MatrixXd rotation_error;  // (frames, tasks) rad
-  int unusable_frames = 0;        // frames where Ceres reported no usable solution
+  int unusable_frames = 0;         // frames where Ceres reported no usable solution
 };
 
 // Solves frames [begin, end) of `targets` in order (tasks in keypoint order, one per keypoint):

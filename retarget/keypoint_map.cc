@@ -211,17 +211,16 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
       kp.p_BP = frame.X_BF.p;
       position_link = kp.robot;
     } else {
-      reader.Fail(key + ".robot", "'" + kp.robot + "' is neither a link of robot '" +
-                                      robot.name + "' (" + urdf +
-                                      ") nor a point declared in " + robot.yaml_path.string());
+      reader.Fail(key + ".robot", "'" + kp.robot + "' is neither a link of robot '" + robot.name +
+                                      "' (" + urdf + ") nor a point declared in " +
+                                      robot.yaml_path.string());
     }
     kp.robot_rotation = position_link;
     if (const YAML::Node r = node["robot_rotation"]) {
       kp.robot_rotation = reader.String(r, key + ".robot_rotation");
       if (!model.HasFrame(kp.robot_rotation)) {
-        reader.Fail(key + ".robot_rotation", "link '" + kp.robot_rotation +
-                                                 "' is not in robot '" + robot.name + "' (" +
-                                                 urdf + ")");
+        reader.Fail(key + ".robot_rotation", "link '" + kp.robot_rotation + "' is not in robot '" +
+                                                 robot.name + "' (" + urdf + ")");
       }
     }
     kp.rotation_frame = model.FrameIndex(kp.robot_rotation);
@@ -253,8 +252,8 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
       } else {
         const auto c = chain_ids.find(chain_name);
         if (c == chain_ids.end()) {
-          reader.Fail(key + ".chain", "chain '" + chain_name +
-                                          "' is not declared under chains (or use `rigid`)");
+          reader.Fail(key + ".chain",
+                      "chain '" + chain_name + "' is not declared under chains (or use `rigid`)");
         }
         kp.offset = Keypoint::Offset::kScaled;
         kp.chain = c->second;
@@ -287,8 +286,8 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
       kp.p_FparentP = p.R_WF_calib.transpose() * (kp.p_WP_calib - p.p_WP_calib);
       kp.robot_segment_length = (kp.p_WP_calib - p.p_WP_calib).norm();
       if (kp.offset == Keypoint::Offset::kScaled && kp.human_joint == p.human_joint) {
-        reader.Fail(key + ".chain", "a scaled segment needs two different human joints ('" +
-                                        human + "' is also the parent's)");
+        reader.Fail(key + ".chain", "a scaled segment needs two different human joints ('" + human +
+                                        "' is also the parent's)");
       }
     }
     for (size_t f = 0; f < robot.feet.size(); ++f) {
@@ -317,7 +316,8 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
   }
   for (const KeypointChain& c : map.chains_) {
     if (c.robot_length <= 0.0) {
-      reader.Fail("chains." + c.name, "its robot segments have zero length at the calibration pose");
+      reader.Fail("chains." + c.name,
+                  "its robot segments have zero length at the calibration pose");
     }
   }
   const Keypoint& root_kp = map.keypoints_.front();

@@ -69,18 +69,18 @@ struct Keypoint {
   enum class Offset { kRoot, kRigid, kScaled };
 
   std::string name;
-  int human_joint = -1;  // SMPL-X joint index
+  int human_joint = -1;        // SMPL-X joint index
   std::string robot;           // as written in the file
   std::string robot_rotation;  // the rotation link (resolved default filled in)
   int parent = -1;             // keypoint index; -1 for the root
   Offset offset = Offset::kRoot;
-  int chain = -1;  // index into chains() for kScaled, else -1
+  int chain = -1;                        // index into chains() for kScaled, else -1
   std::vector<KeypointWeights> weights;  // one per stage, in stages() order
 
   // --- resolved on the robot model ---
-  int body = 0;                                // body carrying the tracked point
+  int body = 0;                                    // body carrying the tracked point
   Eigen::Vector3d p_BP = Eigen::Vector3d::Zero();  // the tracked point in that body
-  int rotation_frame = 0;                      // model frame of robot_rotation
+  int rotation_frame = 0;                          // model frame of robot_rotation
   // --- derived by FK at the calibration pose ---
   Eigen::Vector3d p_WP_calib = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_WF_calib = Eigen::Matrix3d::Identity();

@@ -31,9 +31,9 @@ RetargetTargets::RetargetTargets(double fps, int frames, int num_keypoints)
 
 size_t RetargetTargets::Index(int t, int k) const {
   if (t < 0 || t >= frames_ || k < 0 || k >= num_keypoints_) {
-    throw Error("RetargetTargets: frame " + std::to_string(t) + ", keypoint " +
-                std::to_string(k) + " is out of range (" + std::to_string(frames_) +
-                " frames, " + std::to_string(num_keypoints_) + " keypoints)");
+    throw Error("RetargetTargets: frame " + std::to_string(t) + ", keypoint " + std::to_string(k) +
+                " is out of range (" + std::to_string(frames_) + " frames, " +
+                std::to_string(num_keypoints_) + " keypoints)");
   }
   return static_cast<size_t>(t) * static_cast<size_t>(num_keypoints_) + static_cast<size_t>(k);
 }

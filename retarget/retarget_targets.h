@@ -53,9 +53,9 @@ class RetargetTargets {
   const Eigen::Vector3d* positions(int t) const { return &p_W_[Index(t, 0)]; }
   const Eigen::Matrix3d* rotations(int t) const { return &R_WF_[Index(t, 0)]; }
 
-  double ground_shift_z = 0.0;      // Δz subtracted from every target (m)
+  double ground_shift_z = 0.0;       // Δz subtracted from every target (m)
   bool ground_from_contacts = true;  // Δz came from contact frames (not a fallback)
-  int anchor_samples = 0;           // (frame, anchor) pairs that decided Δz
+  int anchor_samples = 0;            // (frame, anchor) pairs that decided Δz
 
  private:
   size_t Index(int t, int k) const;

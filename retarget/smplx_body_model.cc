@@ -70,16 +70,15 @@ void CheckKintree(const io::NpyArray& array, const std::string& path) {
   }
 }
 
-// The npz reader parses every member, and a model file may carry members it rightly refuses
-// (pickled dicts, uint32 faces) next to the four we need: say how to get a clean file.
+// A model file carries members ikeer rightly refuses to parse (pickled dicts, float16, ...) next
+// to the four it needs: read only those four.
 io::NpzFile ReadModelArchive(const std::string& path) {
   try {
-    return io::NpzFile::Read(path);
+    return io::NpzFile::Read(path, {"v_template", "shapedirs", "J_regressor", "kintree_table"});
   } catch (const Error& e) {
     throw Error(std::string(e.what()) +
-                " [SMPL-X body model: ikeer reads plain numeric .npy members only; if the model "
-                "file also holds pickled or uint32 members, save a copy with just the four keys "
-                "it needs: v_template, shapedirs, J_regressor (dense), kintree_table (int64)]");
+                " [SMPL-X body model: ikeer needs v_template, shapedirs, a dense J_regressor and "
+                "kintree_table as plain numeric .npy members]");
   }
 }
 

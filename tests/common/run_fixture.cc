@@ -101,6 +101,45 @@ SampleSet ReadAllSamples(const fs::path& out) {
   return samples;
 }
 
+::testing::AssertionResult SameSamples(const SampleSet& a, const SampleSet& b) {
+  std::ostringstream why;
+  int problems = 0;
+  for (const auto& [key, members] : a) {
+    auto it = b.find(key);
+    if (it == b.end()) {
+      why << "\n  " << key << ": only in the first set";
+      ++problems;
+      continue;
+    }
+    for (const auto& [ext, bytes] : members) {
+      auto m = it->second.find(ext);
+      if (m == it->second.end()) {
+        why << "\n  " << key << "." << ext << ": only in the first set";
+        ++problems;
+      } else if (m->second != bytes) {
+        why << "\n  " << key << "." << ext << ": bytes differ (" << bytes.size() << " vs "
+            << m->second.size() << ")";
+        ++problems;
+      }
+    }
+    for (const auto& [ext, bytes] : it->second) {
+      if (!members.count(ext)) {
+        why << "\n  " << key << "." << ext << ": only in the second set";
+        ++problems;
+      }
+    }
+  }
+  for (const auto& [key, members] : b) {
+    if (!a.count(key)) {
+      why << "\n  " << key << ": only in the second set";
+      ++problems;
+    }
+  }
+  if (problems == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << problems << " difference(s) between " << a.size()
+                                       << " and " << b.size() << " samples:" << why.str();
+}
+
 std::vector<std::string> NonShardFiles(const fs::path& out) {
   std::vector<std::string> names;
   const fs::path shards = out / "shards";

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "common/test_util.h"
 
 namespace ikeer::testing {
@@ -32,6 +34,9 @@ CommandResult RunIkeer(const std::string& args, const std::string& env = "");
 // Fails the test (ADD_FAILURE) if a key appears twice.
 using SampleSet = std::map<std::string, std::map<std::string, std::string>>;
 SampleSet ReadAllSamples(const std::filesystem::path& out);
+
+// Compares two sample sets and reports differing keys/members by name (not by dumping bytes).
+::testing::AssertionResult SameSamples(const SampleSet& a, const SampleSet& b);
 
 // Names of files under OUT/shards that are not finished shards (temporaries, partial files).
 std::vector<std::string> NonShardFiles(const std::filesystem::path& out);

@@ -102,13 +102,25 @@ void WriteFakeRun(const fs::path& dir, bool complete = true) {
   }
   WriteTextFile(dir / "manifest.jsonl", manifest);
 
-  WriteTextFile(
-      dir / "rejected.jsonl",
-      R"({"id": "r01", "split": "train", "decision": "fail", "stage": "load", "reason": "bad_npz", "details": "truncated npz", "frames": 0, "metrics": {}}
-{"id": "r02", "split": "train", "decision": "drop", "stage": "filter", "reason": "floating", "details": "lowest point 0.31 m for 1.2 s", "frames": 400, "metrics": {"filter": {"skating": null}}}
-{"id": "r03", "split": "val", "decision": "drop", "stage": "filter", "reason": "floating", "details": "lowest point 0.25 m for 2.0 s", "frames": 300, "metrics": {}}
-{"id": "r<&\"04", "split": "val", "decision": "drop", "stage": "filter", "reason": "too_short", "details": "12 frames < 30 & \"short\" <script>alert('x')</script>", "frames": 12, "metrics": {}}
-)");
+  // One row per line; adjacent literals keep the source within 100 columns.
+  WriteTextFile(dir / "rejected.jsonl",
+                R"({"id": "r01", "split": "train", "decision": "fail", "stage": "load",)"
+                R"( "reason": "bad_npz", "details": "truncated npz", "frames": 0,)"
+                R"( "metrics": {}})"
+                "\n"
+                R"({"id": "r02", "split": "train", "decision": "drop", "stage": "filter",)"
+                R"( "reason": "floating", "details": "lowest point 0.31 m for 1.2 s",)"
+                R"( "frames": 400, "metrics": {"filter": {"skating": null}}})"
+                "\n"
+                R"({"id": "r03", "split": "val", "decision": "drop", "stage": "filter",)"
+                R"( "reason": "floating", "details": "lowest point 0.25 m for 2.0 s",)"
+                R"( "frames": 300, "metrics": {}})"
+                "\n"
+                R"({"id": "r<&\"04", "split": "val", "decision": "drop", "stage": "filter",)"
+                R"( "reason": "too_short",)"
+                R"( "details": "12 frames < 30 & \"short\" <script>alert('x')</script>",)"
+                R"( "frames": 12, "metrics": {}})"
+                "\n");
   for (const char* id : {"r01", "r02", "r03", kNastyId}) {
     WriteTextFile(dir / "reports" / (std::string(id) + ".json"), "{}");
   }
@@ -211,8 +223,9 @@ def entries(node):
                 and "id" in c.attrs.get("class", "").split()]
         if not link:
             continue
-        value = [c for c in li.children if not isinstance(c, str) and c.attrs.get("class") == "value"]
-        details = [c for c in li.children if not isinstance(c, str) and c.attrs.get("class") == "details"]
+        spans = [c for c in li.children if not isinstance(c, str)]
+        value = [c for c in spans if c.attrs.get("class") == "value"]
+        details = [c for c in spans if c.attrs.get("class") == "details"]
         out.append({"id": link[0].text(), "href": link[0].attrs.get("href"),
                     "value": value[0].text() if value else None,
                     "details": details[0].text() if details else None})
@@ -239,7 +252,9 @@ for fig in root.find("figure"):
     counts = [int(r.attrs["data-count"]) for r in fig.find("rect") if "data-count" in r.attrs]
     vals = np.array([v for v in values.get(name, []) if v is not None], dtype=float)
     f = {"caption": caption, "counts": counts, "svg": len(fig.find("svg")), "problems": []}
-    if counts:
+    if counts and not len(vals):
+        f["problems"].append("a histogram of %d bars but no numeric values" % len(counts))
+    elif counts:
         expect, _ = np.histogram(vals, bins=len(counts))
         if list(expect) != counts:
             f["problems"].append("counts %s != numpy %s" % (counts, list(expect)))
@@ -333,7 +348,8 @@ TEST(HtmlReportTest, PageIsWellFormedSelfContainedAndHasEverySection) {
   EXPECT_EQ(totals["pending"], "0");
   EXPECT_EQ(totals["samples"], "7");
   EXPECT_EQ(totals["hours kept"], "0.050 h (3.0 min)");
-  EXPECT_THAT(text, HasSubstr("&quot;ncc&quot;, &quot;align&quot; or &quot;diversity&quot;"));
+  EXPECT_THAT(text,
+              HasSubstr("name contains \"ncc\", \"align\" or \"diversity\" (higher is better)"));
 }
 
 TEST(HtmlReportTest, FunnelAndReasonsShowTheCountsOfTheRun) {

@@ -81,7 +81,7 @@ print("OK", len(samples))
 
 TEST(PythonReader, ReadsShardsWithTarfileAndNumpyOnly) {
   ScratchDir dir("pyreader");
-  const fs::path corpus = DemoCorpus(6, 3, 5);
+  const fs::path corpus = DemoCorpus(6, 6, 5);
   const fs::path job = WriteTestJob(dir.path(), corpus, DefaultTestStages());
   CommandResult r = RunIkeer("run " + job.string() + " --out " + (dir / "out").string());
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;

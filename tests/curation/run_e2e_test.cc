@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using nlohmann::json;
 
-constexpr int kSequences = 10;
-constexpr double kSeconds = 4;
+constexpr int kSequences = 16;
+constexpr double kSeconds = 6;
 constexpr int kSeed = 11;
 
 fs::path Corpus() { return DemoCorpus(kSequences, kSeconds, kSeed); }
@@ -51,10 +51,6 @@ TEST(RunE2E, WritesShardsListingsAndReportsForEverySequence) {
   const fs::path job = WriteTestJob(dir.path(), Corpus(), DefaultTestStages("*_0_9*"));
   const fs::path out = dir / "out";
   CommandResult r = RunIkeer(RunArgs(job, out));
-  // The demo corpus has a truncated .npz: that sequence fails, the run goes on, exit code 3.
-  bool has_truncated = false;
-  for (const auto& d : Defects()["sequences"]) has_truncated |= d.value("defect", "") == "truncated_npz";
-  EXPECT_EQ(r.exit_code, has_truncated ? 3 : 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("output: " + out.string()));
 
   const auto manifest = ReadLines(out / "manifest.jsonl");
@@ -68,23 +64,32 @@ TEST(RunE2E, WritesShardsListingsAndReportsForEverySequence) {
     EXPECT_TRUE(fs::exists(out / "shards" / row["samples"][0]["shard"].get<std::string>()));
     EXPECT_GT(row["frames"].get<int>(), 0);
   }
-  bool saw_pattern_drop = false, saw_fail = false;
+  std::map<std::string, std::string> defect_of;
+  for (const auto& d : Defects()["sequences"]) defect_of[d["id"]] = d.value("defect", "clean");
+  bool any_fail = false;
   for (const auto& line : rejected) {
     json row = json::parse(line);
-    ids.insert(row["id"].get<std::string>());
+    const std::string id = row["id"];
+    ids.insert(id);
     EXPECT_FALSE(row["reason"].get<std::string>().empty());
     EXPECT_FALSE(row["stage"].get<std::string>().empty());
-    saw_pattern_drop |= row["reason"] == "matched_pattern";
     if (row["decision"] == "fail") {
-      saw_fail = true;
-      // A broken file names itself and the problem.
-      EXPECT_THAT(row["details"].get<std::string>(), HasSubstr(".npz"));
-      EXPECT_EQ(row["stage"], "load");
+      any_fail = true;
+      EXPECT_FALSE(row["details"].get<std::string>().empty());
+      // Without the plausibility filter only broken inputs fail, and a broken file names itself.
+      EXPECT_NE(defect_of[id], "clean") << id << ": " << row.dump();
+      if (defect_of[id] == "truncated_npz") {
+        EXPECT_EQ(row["stage"], "load");
+        EXPECT_EQ(row["reason"], "unreadable_motion");
+        EXPECT_THAT(row["details"].get<std::string>(), HasSubstr(id + ".npz"));
+      }
+    } else {
+      EXPECT_EQ(row["reason"], "matched_pattern") << row.dump();
     }
   }
+  // Some sequences failed: the run goes on, and says so in its exit code.
+  EXPECT_EQ(r.exit_code, any_fail ? 3 : 0) << r.output;
   EXPECT_EQ(ids.size(), static_cast<size_t>(kSequences));
-  EXPECT_EQ(saw_fail, has_truncated);
-  (void)saw_pattern_drop;
   for (const std::string& id : ids) EXPECT_TRUE(fs::exists(out / "reports" / (id + ".json"))) << id;
 
   const json stats = json::parse(ReadTextFile(out / "stats.json"));
@@ -141,7 +146,7 @@ TEST(RunE2E, SameBytesWithOneOrTwoThreads) {
   }
   EXPECT_EQ(ReadTextFile(dir / "one" / "manifest.jsonl"),
             ReadTextFile(dir / "two" / "manifest.jsonl"));
-  EXPECT_EQ(ReadAllSamples(dir / "one"), ReferenceSamples());
+  EXPECT_TRUE(SameSamples(ReadAllSamples(dir / "one"), ReferenceSamples()));
 }
 
 // Killed with SIGKILL at a commit step and run again: nothing lost, nothing duplicated, no
@@ -163,7 +168,7 @@ TEST_P(KillAndResume, FinishesWithTheSameSamples) {
   ASSERT_TRUE(resumed.exit_code == 0 || resumed.exit_code == 3) << resumed.output;
   EXPECT_THAT(resumed.output, HasSubstr("pending 0"));
   EXPECT_THAT(NonShardFiles(out), ::testing::IsEmpty());
-  EXPECT_EQ(ReadAllSamples(out), ReferenceSamples());
+  EXPECT_TRUE(SameSamples(ReadAllSamples(out), ReferenceSamples()));
   const auto manifest = ReadLines(out / "manifest.jsonl");
   const auto rejected = ReadLines(out / "rejected.jsonl");
   EXPECT_EQ(manifest.size(), ReferenceSamples().size());
@@ -185,6 +190,9 @@ TEST(RunE2E, ExternalSigkillAtRandomMomentsThenResume) {
   ScratchDir dir("e2e-sigkill");
   const fs::path job = WriteTestJob(dir.path(), Corpus(), DefaultTestStages("*_0_9*", 60));
   const fs::path out = dir / "out";
+  // The stage delay is part of the config (and of every sample's config hash): its own reference.
+  CommandResult ref = RunIkeer(RunArgs(job, dir / "ref", "--threads 2"));
+  ASSERT_TRUE(ref.exit_code == 0 || ref.exit_code == 3) << ref.output;
   for (double after_s : {0.4, 0.9}) {
     const std::string cmd = IkeerBinary().string() + " " + RunArgs(job, out, "--threads 2") +
                             " & pid=$!; sleep " + std::to_string(after_s) +
@@ -195,7 +203,7 @@ TEST(RunE2E, ExternalSigkillAtRandomMomentsThenResume) {
   CommandResult resumed = RunIkeer(RunArgs(job, out, "--threads 2"));
   ASSERT_TRUE(resumed.exit_code == 0 || resumed.exit_code == 3) << resumed.output;
   EXPECT_THAT(NonShardFiles(out), ::testing::IsEmpty());
-  EXPECT_EQ(ReadAllSamples(out), ReferenceSamples());
+  EXPECT_TRUE(SameSamples(ReadAllSamples(out), ReadAllSamples(dir / "ref")));
 }
 
 TEST(RunE2E, RefusesToResumeIntoAChangedConfigUnlessRestarted) {
@@ -232,7 +240,7 @@ TEST(RunE2E, ShardedTasksMergeToTheSingleRunSamples) {
   CommandResult t1 = RunIkeer(RunArgs(job, out, "--shard 1/2"));
   CommandResult merged = RunIkeer("merge " + out.string());
   EXPECT_EQ(merged.exit_code, 0) << merged.output;
-  EXPECT_EQ(ReadAllSamples(out), ReferenceSamples());
+  EXPECT_TRUE(SameSamples(ReadAllSamples(out), ReferenceSamples()));
   EXPECT_EQ(ReadLines(out / "manifest.jsonl").size(), ReferenceSamples().size());
   // SLURM_ARRAY_TASK_ID/COUNT select the task when --shard is not given.
   CommandResult env_task =
@@ -248,7 +256,7 @@ TEST(RunE2E, StatusCountsStatesAndReasons) {
   RunIkeer(RunArgs(job, out, "--stop-after 3"));
   CommandResult partial = RunIkeer("status " + out.string());
   EXPECT_EQ(partial.exit_code, 0) << partial.output;
-  EXPECT_THAT(partial.output, HasSubstr("pending 7"));
+  EXPECT_THAT(partial.output, HasSubstr("pending 13"));
   EXPECT_THAT(partial.output, HasSubstr("left: run again to resume"));
   RunIkeer(RunArgs(job, out));
   CommandResult done = RunIkeer("status " + out.string());

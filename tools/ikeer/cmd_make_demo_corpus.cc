@@ -41,6 +41,6 @@ cli::Action Setup(CLI::App* sub) {
 
 }  // namespace
 
-IKEER_COMMAND("make-demo-corpus",
-              "Write a small synthetic BEAT2-layout corpus with known defects (for demos and tests)",
-              Setup);
+IKEER_COMMAND(
+    "make-demo-corpus",
+    "Write a small synthetic BEAT2-layout corpus with known defects (for demos and tests)", Setup);

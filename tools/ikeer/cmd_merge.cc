@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "curation/html_report.h"
 #include "curation/run_layout.h"
 #include "curation/run_outputs.h"
 #include "tools/ikeer/command.h"
@@ -25,6 +26,7 @@ cli::Action Setup(CLI::App* sub) {
     std::ifstream in(layout.run_json());
     const int num_tasks = nlohmann::json::parse(in).value("num_tasks", 1);
     curation::MergeResult r = curation::MergeRun(layout, num_tasks);
+    const auto report = curation::WriteHtmlReport(layout.root);
     std::cout << "merged " << num_tasks << " task(s): kept " << r.kept << " (" << r.samples
               << " samples), dropped " << r.dropped << ", failed " << r.failed << "\n";
     if (!r.incomplete.empty()) {
@@ -34,7 +36,8 @@ cli::Action Setup(CLI::App* sub) {
                 << " sequences pending); the listings cover only what is done\n";
       return cli::kExitRuntimeError;
     }
-    std::cout << "  " << (layout.root / "manifest.jsonl").string() << "\n";
+    std::cout << "  " << (layout.root / "manifest.jsonl").string() << "\n"
+              << "  " << report.string() << "\n";
     return cli::kExitOk;
   };
 }

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "curation/core/diagnostics.h"
+#include "curation/html_report.h"
 #include "curation/runner.h"
 #include "curation/stages/builtin_stages.h"
 #include "tools/ikeer/command.h"
@@ -80,11 +81,13 @@ cli::Action Setup(CLI::App* sub) {
               << ", pending " << s.pending << "\n"
               << "output: " << s.out_dir << "\n";
     if (s.merged) {
+      const auto report = curation::WriteHtmlReport(s.out_dir);
       std::cout << "  shards:   " << s.out_dir << "/shards/\n"
                 << "  manifest: " << s.out_dir << "/manifest.jsonl\n"
                 << "  rejected: " << s.out_dir << "/rejected.jsonl\n"
                 << "  stats:    " << s.out_dir << "/stats.json\n"
-                << "  reports:  " << s.out_dir << "/reports/\n";
+                << "  reports:  " << s.out_dir << "/reports/\n"
+                << "  report:   " << report.string() << "\n";
     } else if (s.num_tasks > 1) {
       std::cout << "  (task outputs in " << s.out_dir << "/tasks/; run `ikeer merge "
                 << s.out_dir << "` when all tasks are done)\n";

@@ -73,8 +73,8 @@ static_assert(kNumSpeakers * 118 == kMaxDemoSequences);
 struct IndexRange {
   int first, last;
 };
-constexpr IndexRange kEmotionRanges[] = {{1, 64},   {65, 72},   {73, 80},   {81, 86},
-                                         {87, 94},  {95, 102},  {103, 110}, {111, 118}};
+constexpr IndexRange kEmotionRanges[] = {{1, 64},  {65, 72},  {73, 80},   {81, 86},
+                                         {87, 94}, {95, 102}, {103, 110}, {111, 118}};
 
 struct PlannedSequence {
   int speaker = 0;  // index into kSpeakers
@@ -131,8 +131,7 @@ std::vector<PlannedSequence> Plan(const DemoCorpusOptions& o, DemoRandom& rng) {
   for (int i = n_held; i < 2 * n_held && i < n; ++i) plan[order[i]].split = "test";
 
   // Defects: which sequences at random; kinds cycle in id order so they spread evenly.
-  const int n_defective =
-      std::clamp(static_cast<int>(std::lround(o.defect_fraction * n)), 0, n);
+  const int n_defective = std::clamp(static_cast<int>(std::lround(o.defect_fraction * n)), 0, n);
   Shuffle(&order, rng);
   std::vector<bool> defective(n, false);
   for (int i = 0; i < n_defective; ++i) defective[order[i]] = true;
@@ -213,9 +212,9 @@ void ValidateDemoCorpusOptions(const DemoCorpusOptions& o) {
             "], got " + std::to_string(o.sequences));
   Check(std::isfinite(o.seconds) && o.seconds >= 6.0 && o.seconds <= 600.0,
         "make-demo-corpus: --seconds must be in [6, 600], got " + Fixed(o.seconds, 3));
-  Check(std::isfinite(o.defect_fraction) && o.defect_fraction >= 0.0 && o.defect_fraction <= 1.0,
-        "make-demo-corpus: --defect-fraction must be in [0, 1], got " +
-            Fixed(o.defect_fraction, 3));
+  Check(
+      std::isfinite(o.defect_fraction) && o.defect_fraction >= 0.0 && o.defect_fraction <= 1.0,
+      "make-demo-corpus: --defect-fraction must be in [0, 1], got " + Fixed(o.defect_fraction, 3));
 }
 
 DemoCorpusSummary MakeDemoCorpus(const DemoCorpusOptions& o) {

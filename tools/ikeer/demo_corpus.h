@@ -41,15 +41,16 @@
 //   ground_penetration  the whole body lowered by `magnitude` m (0.15–0.25), i.e. the feet
 //                       that far below the floor, on the plateau frames (1.0–2.5 s), 0.4 s ramps
 //   twisted_limb        one limb wrong on the plateau frames (1.0–2.5 s), 0.2 s ramps; "limb"
-//                       says which: elbow_backwards / knee_backwards (the joint bent the wrong
-//                       way by `magnitude` rad) or arm_axial_twist (the upper arm rotated about
-//                       its own axis by `magnitude` rad, > π)
+//                       says which, cycling in this order over a corpus: elbow_backwards /
+//                       knee_backwards (the joint bent the wrong way by `magnitude` rad; a
+//                       backwards knee also lifts/moves that foot) / arm_axial_twist (the
+//                       upper arm rotated about its own bone axis by `magnitude` rad, > π)
 //   nan_frames          poses and trans are NaN on the frames listed (5–20 frames)
 //   root_teleport       trans jumps horizontally by `magnitude` m (1.2–2.0) on the frames
 //                       listed (1–8 frames) and comes back
 //   truncated_npz       the .npz file cut after `magnitude` (fraction 0.35–0.7) of its bytes:
 //                       no end-of-central-directory record, numpy cannot open it
-//   missing_audio       no wave16k/<id>.wav is written
+//   missing_audio       no wave16k/<id>.wav is written (magnitude 1: all of the motion)
 //   length_mismatch     the audio is cut to `magnitude` (fraction 0.30–0.45) of the motion's
 //                       duration; the span without audio is listed
 //
@@ -59,10 +60,14 @@
 //     "counts": {"clean": n, "<kind>": n, ...},
 //     "sequences": [ { "id", "split", "speaker", "frames", "motion_seconds", "audio_seconds",
 //                      "ncc_wrist_speed_vs_audio_energy", "defect": "clean" | <kind>,
-//                      for a defect: "frame_start", "frame_end" (end exclusive, the frames
-//                      where the defect is fully in effect; the whole sequence for file-level
-//                      kinds), "time_start_s", "time_end_s", "ramp_s", "magnitude",
-//                      "magnitude_unit", "detail" (+ "limb" for twisted_limb) }, ... ] }
+//                      for a defect: "frame_start", "frame_end" (end exclusive: the frames
+//                      where the defect is fully in effect; ramps, if any, lie outside;
+//                      the whole sequence for truncated_npz / missing_audio, the frames past
+//                      the end of the audio for length_mismatch), "time_start_s",
+//                      "time_end_s" (= frame / 30), "ramp_s", "magnitude", "magnitude_unit",
+//                      "detail" (one sentence), and "limb" for twisted_limb }, ... ] }
+//   Sequences are listed in id order. ncc_wrist_speed_vs_audio_energy is measured on the
+//   clean motion and the full audio, before any defect is applied.
 //   audio_seconds is 0 for missing_audio and the cut length for length_mismatch.
 //
 // Determinism: everything derives from `seed` through DemoRandom (std::mt19937_64, own
@@ -92,10 +97,10 @@ class DemoRandom {
   // A seed for an independent child stream (SplitMix64 of the next engine output), so adding a
   // draw in one generator does not shift the numbers of another.
   uint64_t ChildSeed();
-  double Uniform();                     // [0, 1)
+  double Uniform();                      // [0, 1)
   double Uniform(double lo, double hi);  // [lo, hi)
   int UniformInt(int lo, int hi);        // [lo, hi], inclusive
-  double Gaussian();                    // standard normal (Box–Muller)
+  double Gaussian();                     // standard normal (Box–Muller)
   bool Bernoulli(double p) { return Uniform() < p; }
 
  private:
@@ -103,12 +108,14 @@ class DemoRandom {
 };
 
 struct DemoCorpusOptions {
-  std::string out_dir;           // required
-  int sequences = 12;            // 1 … kMaxDemoSequences
-  double seconds = 20.0;         // motion length per sequence, 6 … 600
+  std::string out_dir;    // required
+  int sequences = 12;     // 1 … kMaxDemoSequences
+  double seconds = 20.0;  // motion length per sequence, 6 … 600
   uint64_t seed = 1;
-  double defect_fraction = 0.4;  // round(fraction · sequences) sequences get one defect
-  bool force = false;            // replace an earlier demo corpus in out_dir
+  // round(fraction · sequences) sequences get one defect. The defaults give 5 defective
+  // sequences (the first five kinds); 12 sequences at 0.67 show all eight kinds once.
+  double defect_fraction = 0.4;
+  bool force = false;  // replace an earlier demo corpus in out_dir
 };
 
 // Ids are unique (speaker, index) pairs: 8 speakers × 118 speech indices.
@@ -123,8 +130,8 @@ struct DemoCorpusSummary {
   std::map<std::string, int> sequences_by_split;
   int npz_files = 0;
   int wav_files = 0;
-  double motion_seconds = 0.0;       // total
-  double mean_clean_ncc = 0.0;       // mean NCC(wrist speed, E_a) over clean sequences
+  double motion_seconds = 0.0;  // total
+  double mean_clean_ncc = 0.0;  // mean NCC(wrist speed, E_a) over clean sequences
   double min_clean_ncc = 0.0;
 };
 

@@ -54,7 +54,7 @@ std::string Fixed(double v, int digits) {
 }
 
 std::string FrameSpan(const DefectRecord& r, double fps) {
-  return "frames " + std::to_string(r.frame_start) + "–" + std::to_string(r.frame_end) + " (" +
+  return "frames [" + std::to_string(r.frame_start) + ", " + std::to_string(r.frame_end) + ") (" +
          Fixed(r.frame_start / fps, 2) + "–" + Fixed(r.frame_end / fps, 2) + " s)";
 }
 
@@ -111,7 +111,8 @@ DefectRecord ApplyMotionDefect(DefectKind kind, int variant, io::SmplxMotion* mo
       PlacePlateau(T, fps, rng.Uniform(1.8, 3.0), ramp, rng, &r);
       r.magnitude = rng.Uniform(0.30, 0.50);
       r.magnitude_unit = "m";
-      for (int i = 0; i < T; ++i) trans(i, 1) += r.magnitude * Weight(i, r.frame_start, r.frame_end, ramp);
+      for (int i = 0; i < T; ++i)
+        trans(i, 1) += r.magnitude * Weight(i, r.frame_start, r.frame_end, ramp);
       r.detail = "whole body raised " + Fixed(r.magnitude, 3) + " m above the floor on " +
                  FrameSpan(r, fps) + ", " + Fixed(r.ramp_s, 2) + " s ramps";
       break;
@@ -121,7 +122,8 @@ DefectRecord ApplyMotionDefect(DefectKind kind, int variant, io::SmplxMotion* mo
       PlacePlateau(T, fps, rng.Uniform(1.0, 2.5), ramp, rng, &r);
       r.magnitude = rng.Uniform(0.15, 0.25);
       r.magnitude_unit = "m";
-      for (int i = 0; i < T; ++i) trans(i, 1) -= r.magnitude * Weight(i, r.frame_start, r.frame_end, ramp);
+      for (int i = 0; i < T; ++i)
+        trans(i, 1) -= r.magnitude * Weight(i, r.frame_start, r.frame_end, ramp);
       r.detail = "whole body lowered " + Fixed(r.magnitude, 3) + " m, feet below the floor on " +
                  FrameSpan(r, fps) + ", " + Fixed(r.ramp_s, 2) + " s ramps";
       break;

@@ -72,9 +72,8 @@ class LegSolver {
   LegSolver(const SmplxSkeleton& skeleton, int knee, int ankle)
       : o_HK_(skeleton.rest_offset(knee)), o_KA_(skeleton.rest_offset(ankle)) {
     // |o_HK + Rx(θ) o_KA| is largest when Rx(θ) turns o_KA's (y, z) part onto o_HK's.
-    theta_straight_ =
-        std::remainder(std::atan2(o_HK_.z(), o_HK_.y()) - std::atan2(o_KA_.z(), o_KA_.y()),
-                       2.0 * M_PI);
+    theta_straight_ = std::remainder(
+        std::atan2(o_HK_.z(), o_HK_.y()) - std::atan2(o_KA_.z(), o_KA_.y()), 2.0 * M_PI);
   }
 
   double Reach(double theta) const { return (o_HK_ + Rx(theta) * o_KA_).norm(); }
@@ -106,8 +105,7 @@ class LegSolver {
     const Vector3d v_H = o_HK_ + Rx(theta) * o_KA_;  // hip → ankle in the hip's frame
     // The minimal rotation carrying the (pelvis-rotated) leg onto the target keeps the knee
     // pointing where the pelvis faces.
-    const Matrix3d Q =
-        Eigen::Quaterniond::FromTwoVectors(R_SP * v_H, p_HA_S).toRotationMatrix();
+    const Matrix3d Q = Eigen::Quaterniond::FromTwoVectors(R_SP * v_H, p_HA_S).toRotationMatrix();
     const Matrix3d R_SHip = Q * R_SP;
     const Matrix3d R_SKnee = R_SHip * Rx(theta);
     Solution s;
@@ -160,8 +158,8 @@ GestureStyle RandomGestureStyle(DemoRandom& rng) {
   s.right_handed = rng.Bernoulli(0.8);
   s.beat_hz = rng.Uniform(1.8, 2.6);
   s.amplitude = rng.Uniform(0.8, 1.2);
-  s.sway_m = rng.Uniform(0.015, 0.035);
-  s.sway_period_s = rng.Uniform(6.0, 11.0);
+  s.sway_m = rng.Uniform(0.025, 0.045);
+  s.sway_period_s = rng.Uniform(3.5, 7.0);
   s.toe_out_rad = rng.Uniform(0.05, 0.18);
   s.x_m = rng.Uniform(-0.25, 0.25);
   s.z_m = rng.Uniform(-0.25, 0.25);
@@ -178,8 +176,7 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
   DemoRandom rng(seed);
 
   // --- The drive: the audio energy envelope, normalised, delayed, smoothed. ---
-  const Eigen::VectorXd E_a =
-      io::EnergyEnvelope(io::MelPowerAtFrames(speech.audio, T, fps));
+  const Eigen::VectorXd E_a = io::EnergyEnvelope(io::MelPowerAtFrames(speech.audio, T, fps));
   std::vector<double> e(E_a.data(), E_a.data() + T);
   const double lo = Percentile(e, 0.10), hi = Percentile(e, 0.95);
   const double span = std::max(hi - lo, 1e-6);
@@ -196,7 +193,7 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
   for (const Syllable& s : speech.syllables) max_amp = std::max(max_amp, s.amplitude);
   std::vector<double> nod(T, 0.0);
   for (const Syllable& s : speech.syllables) {
-    const double a = (s.stressed ? 0.10 : 0.02) * std::min(1.0, s.amplitude / max_amp);
+    const double a = (s.stressed ? 0.14 : 0.03) * std::min(1.0, s.amplitude / max_amp);
     const double tc = s.start_s + 0.06 + style.lag_s;
     const int i0 = std::max(0, static_cast<int>((tc - 0.4) * fps));
     const int i1 = std::min(T, static_cast<int>((tc + 0.4) * fps) + 1);
@@ -208,10 +205,11 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
 
   // --- Slow idle and noise sources (drawn in a fixed order). ---
   const SmoothNoise n_sway2(rng, 0.05, 0.12), n_fwd(rng, 0.04, 0.10), n_bob(rng, 0.1, 0.3);
+  const SmoothNoise n_jitter_x(rng, 0.3, 1.0), n_jitter_z(rng, 0.3, 1.0);
   const SmoothNoise n_yaw(rng, 0.03, 0.10), n_pitch(rng, 0.05, 0.2);
   const SmoothNoise n_spine_roll(rng, 0.05, 0.2), n_spine_yaw(rng, 0.05, 0.25);
   const SmoothNoise n_spine_pitch(rng, 0.05, 0.2);
-  const SmoothNoise n_head_yaw(rng, 0.08, 0.3), n_head_roll(rng, 0.05, 0.2);
+  const SmoothNoise n_head_yaw(rng, 0.1, 0.5), n_head_roll(rng, 0.05, 0.2);
   const SmoothNoise n_head_pitch(rng, 0.05, 0.25);
   const SmoothNoise n_gain_r(rng, 0.3, 1.5), n_gain_l(rng, 0.3, 1.5);
   const SmoothNoise n_elbow_r(rng, 0.1, 0.5), n_elbow_l(rng, 0.1, 0.5);
@@ -228,11 +226,14 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
   const double gain_r = style.amplitude * (style.right_handed ? dom : sub);
   const double gain_l = style.amplitude * (style.right_handed ? sub : dom);
   const double finger_curl = rng.Uniform(0.12, 0.3);
+  // Beat-stroke size: wrists average ≈ 0.3 m/s, the order of BEAT2's mean wrist speed
+  // (0.25–0.27 m/s, metrics.md), elbows ≈ 0.15 m/s.
+  constexpr double kStroke = 0.4;
 
   // --- The stance: ankle targets and the base pelvis height for a slight knee bend. ---
   const LegSolver left_leg(skeleton, sj::kLeftKnee, sj::kLeftAnkle);
   const LegSolver right_leg(skeleton, sj::kRightKnee, sj::kRightAnkle);
-  const Matrix3d R_S_left_foot = Ry(style.toe_out_rad);    // toes turned out (+X for left)
+  const Matrix3d R_S_left_foot = Ry(style.toe_out_rad);  // toes turned out (+X for left)
   const Matrix3d R_S_right_foot = Ry(-style.toe_out_rad);
   const double kKneeBend = 0.30;  // rad at the base stance
   auto AnkleTarget = [&](int ankle, int foot, const Matrix3d& R_S_foot, double widen) {
@@ -243,14 +244,14 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
     p.y() = kDemoFloorHeight - (R_S_foot * (J(foot) - J(ankle))).y();
     return p;
   };
-  const Vector3d p_S_left_ankle =
-      AnkleTarget(sj::kLeftAnkle, sj::kLeftFoot, R_S_left_foot, 0.015);
+  const Vector3d p_S_left_ankle = AnkleTarget(sj::kLeftAnkle, sj::kLeftFoot, R_S_left_foot, 0.015);
   const Vector3d p_S_right_ankle =
       AnkleTarget(sj::kRightAnkle, sj::kRightFoot, R_S_right_foot, -0.015);
   auto BasePelvisHeight = [&](const LegSolver& leg, int hip, const Vector3d& p_SA) {
     const Vector3d o_PH = J(hip) - J(sj::kPelvis);
     const double d = leg.Reach(kKneeBend);
-    const Eigen::Vector2d horizontal(style.x_m + o_PH.x() - p_SA.x(), style.z_m + o_PH.z() - p_SA.z());
+    const Eigen::Vector2d horizontal(style.x_m + o_PH.x() - p_SA.x(),
+                                     style.z_m + o_PH.z() - p_SA.z());
     return p_SA.y() + std::sqrt(d * d - horizontal.squaredNorm()) - o_PH.y();
   };
   const double pelvis_y = 0.5 * (BasePelvisHeight(left_leg, sj::kLeftHip, p_S_left_ankle) +
@@ -272,10 +273,12 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
     // Pelvis: weight shift sideways with a matching roll, a little forward drift and bob
     // (only ever downwards, so the legs stay within reach).
     const double sway =
-        style.sway_m * (0.8 * std::sin(2.0 * M_PI * t / style.sway_period_s + sway_phase) +
-                        0.2 * n_sway2(t));
-    const double fwd = 0.008 * n_fwd(t);
-    const double bob = -0.002 * (1.0 + n_bob(t)) - 0.004 * (sway / style.sway_m) * (sway / style.sway_m);
+        style.sway_m *
+            (0.8 * std::sin(2.0 * M_PI * t / style.sway_period_s + sway_phase) + 0.2 * n_sway2(t)) +
+        0.004 * n_jitter_x(t);
+    const double fwd = 0.012 * n_fwd(t) + 0.004 * n_jitter_z(t);
+    const double bob =
+        -0.002 * (1.0 + n_bob(t)) - 0.004 * (sway / style.sway_m) * (sway / style.sway_m);
     const Vector3d p_S_pelvis(style.x_m + sway, pelvis_y + bob, style.z_m + fwd);
     const double pelvis_roll = 0.5 * sway;
     const Matrix3d R_SP = Ry(0.04 * n_yaw(t)) * Rz(pelvis_roll) * Rx(0.01 * n_pitch(t));
@@ -288,9 +291,8 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
       const int hip = left ? sj::kLeftHip : sj::kRightHip;
       const LegSolver& leg = left ? left_leg : right_leg;
       const Vector3d p_SH = p_S_pelvis + R_SP * (J(hip) - J(sj::kPelvis));
-      const LegSolver::Solution sol =
-          leg.Solve(R_SP, p_SH, left ? p_S_left_ankle : p_S_right_ankle,
-                    left ? R_S_left_foot : R_S_right_foot);
+      const LegSolver::Solution sol = leg.Solve(R_SP, p_SH, left ? p_S_left_ankle : p_S_right_ankle,
+                                                left ? R_S_left_foot : R_S_right_foot);
       worst_miss = std::max(worst_miss, sol.miss_m);
       SetJoint(&m.poses, i, hip, sol.hip_aa);
       SetJoint(&m.poses, i, left ? sj::kLeftKnee : sj::kRightKnee, sol.knee_aa);
@@ -301,11 +303,17 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
     // the dominant hand's strokes.
     phase_r += 2.0 * M_PI * style.beat_hz * (0.7 + 0.6 * s) / fps;
     phase_l += 2.0 * M_PI * style.beat_hz * tempo_l * (0.7 + 0.6 * s) / fps;
-    const double stroke_r =
-        gain_r * f * (1.0 + 0.25 * n_gain_r(t)) * 0.5 * (1.0 - std::cos(phase_r));
-    const double stroke_l =
-        gain_l * f * (1.0 + 0.25 * n_gain_l(t)) * 0.5 * (1.0 - std::cos(phase_l));
-    const double spine_pitch = 0.02 + 0.03 * s + 0.01 * n_spine_pitch(t);
+    // Each stroke has an in-phase part (elbow and forward raise: the beat itself) and a
+    // quadrature part (the arm swinging a little sideways), so the hand traces a narrow loop
+    // and its speed follows the energy instead of rippling to zero twice per beat.
+    const double drive_r = gain_r * f * (1.0 + 0.25 * n_gain_r(t));
+    const double drive_l = gain_l * f * (1.0 + 0.25 * n_gain_l(t));
+    const double stroke_r = drive_r * 0.5 * (1.0 - std::cos(phase_r));
+    const double stroke_l = drive_l * 0.5 * (1.0 - std::cos(phase_l));
+    const double swing_r = drive_r * 0.5 * std::sin(phase_r);
+    const double swing_l = drive_l * 0.5 * std::sin(phase_l);
+    const double spine_pitch =
+        0.02 + 0.03 * s + 0.02 * (stroke_r + stroke_l) + 0.01 * n_spine_pitch(t);
     const double spine_roll = -pelvis_roll / 3.0 + 0.012 * n_spine_roll(t);
     const double spine_yaw = 0.02 * n_spine_yaw(t) + 0.03 * (stroke_r - stroke_l);
     for (int j : {sj::kSpine1, sj::kSpine2, sj::kSpine3}) {
@@ -314,7 +322,7 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
 
     // Head and neck: nods at stressed syllables, looking around slowly.
     const double head_pitch = 0.05 + nod[i] + 0.03 * n_head_pitch(t);
-    const double head_yaw = 0.12 * n_head_yaw(t);
+    const double head_yaw = 0.15 * n_head_yaw(t);
     const double head_roll = 0.04 * n_head_roll(t);
     SetJoint(&m.poses, i, sj::kNeck,
              Aa(Rx(0.4 * head_pitch) * Ry(0.4 * head_yaw) * Rz(0.4 * head_roll)));
@@ -329,17 +337,17 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
       const bool left = side == 0;
       const double sign = left ? -1.0 : 1.0;  // mirror: left uses negative z / y rotations
       const double stroke = left ? stroke_l : stroke_r;
+      const double swing = left ? swing_l : swing_r;
       const SmoothNoise& ne = left ? n_elbow_l : n_elbow_r;
       const SmoothNoise& nw = left ? n_wrist_l : n_wrist_r;
       const SmoothNoise& ns = left ? n_shoulder_l : n_shoulder_r;
       const double g = left ? gain_l : gain_r;
-      const double down = 1.30 - 0.10 * s * g - 0.08 * stroke + 0.02 * ns(t);
-      const double forward = 0.12 + 0.28 * s * g + 0.20 * stroke + 0.03 * ns(t + 17.0);
-      const double elbow = 0.30 + 0.55 * s * g + 0.55 * stroke + 0.04 * ne(t);
-      const double wrist_flex = 0.12 * stroke + 0.05 * nw(t);
-      const double collar = 0.03 + 0.05 * stroke;
-      SetJoint(&m.poses, i, left ? sj::kLeftCollar : sj::kRightCollar,
-               Aa(Rz(-sign * collar)));
+      const double down = 1.30 - 0.10 * s * g - kStroke * 0.36 * swing + 0.02 * ns(t);
+      const double forward = 0.12 + 0.28 * s * g + kStroke * 0.20 * stroke + 0.03 * ns(t + 17.0);
+      const double elbow = 0.30 + 0.55 * s * g + kStroke * 0.55 * stroke + 0.04 * ne(t);
+      const double wrist_flex = kStroke * 0.12 * stroke + 0.05 * nw(t);
+      const double collar = 0.03 + kStroke * 0.05 * stroke;
+      SetJoint(&m.poses, i, left ? sj::kLeftCollar : sj::kRightCollar, Aa(Rz(-sign * collar)));
       SetJoint(&m.poses, i, left ? sj::kLeftShoulder : sj::kRightShoulder,
                Aa(Rx(-forward) * Rz(sign * down)));
       SetJoint(&m.poses, i, left ? sj::kLeftElbow : sj::kRightElbow,
@@ -360,8 +368,9 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
     out.expressions(i, 0) = 1.5 * (mouth[i] - 0.3);
     for (int k = 1; k < 10; ++k) out.expressions(i, k) = 0.4 / std::sqrt(k) * n_face[k - 1](t);
   }
-  Check(worst_miss < 1e-6, "GenerateTalkingMotion: internal error: a leg target was out of reach (" +
-                               std::to_string(worst_miss) + " m)");
+  Check(worst_miss < 1e-6,
+        "GenerateTalkingMotion: internal error: a leg target was out of reach (" +
+            std::to_string(worst_miss) + " m)");
 
   PlaceOnFloor(&m, kDemoFloorHeight);
   out.ncc_wrist_speed_vs_audio = WristSpeedAudioNcc(m, speech.audio);

@@ -31,22 +31,22 @@ namespace ikeer::demo {
 
 // Per-sequence gesture personality.
 struct GestureStyle {
-  double lag_s = 0.15;         // motion lags the audio energy by this much (0.10–0.20)
-  bool right_handed = true;    // the dominant hand gestures more
-  double beat_hz = 2.2;        // stroke tempo at medium energy
-  double amplitude = 1.0;      // overall gesture size
-  double sway_m = 0.025;       // lateral pelvis sway amplitude
-  double sway_period_s = 8.0;  // period of the weight shift
-  double toe_out_rad = 0.1;    // each foot turned outwards by this much
-  double x_m = 0.0, z_m = 0.0; // where the speaker stands on the floor (SMPL-X X, Z)
+  double lag_s = 0.15;          // motion lags the audio energy by this much (0.10–0.20)
+  bool right_handed = true;     // the dominant hand gestures more
+  double beat_hz = 2.2;         // stroke tempo at medium energy
+  double amplitude = 1.0;       // overall gesture size
+  double sway_m = 0.025;        // lateral pelvis sway amplitude
+  double sway_period_s = 8.0;   // period of the weight shift
+  double toe_out_rad = 0.1;     // each foot turned outwards by this much
+  double x_m = 0.0, z_m = 0.0;  // where the speaker stands on the floor (SMPL-X X, Z)
 };
 
 // A random style within the ranges above (deterministic in the state of `rng`).
 GestureStyle RandomGestureStyle(DemoRandom& rng);
 
 struct DemoMotion {
-  io::SmplxMotion motion;        // fps 30, poses (T, 165), trans (T, 3), betas zeros (300)
-  Eigen::MatrixXd expressions;   // (T, 100), small values (mouth follows the energy)
+  io::SmplxMotion motion;                 // fps 30, poses (T, 165), trans (T, 3), betas zeros (300)
+  Eigen::MatrixXd expressions;            // (T, 100), small values (mouth follows the energy)
   double ncc_wrist_speed_vs_audio = 0.0;  // WristSpeedAudioNcc of the result
 };
 

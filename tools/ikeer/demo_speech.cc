@@ -144,7 +144,8 @@ SpeechTrack SynthesizeSpeech(const Voice& voice, double duration_s, uint64_t see
       for (int64_t i = v_begin; i < v_end; ++i) {
         const double ts = i / rate;
         const double since = ts - v0, until = v1 - ts;
-        const double env = Fade(since / 0.025) * Fade(until / 0.05) * (1.0 - 0.2 * since / (v1 - v0));
+        const double env =
+            Fade(since / 0.025) * Fade(until / 0.05) * (1.0 - 0.2 * since / (v1 - v0));
         voiced_gain[i] = static_cast<float>(syl.amplitude * env);
         // F0: phrase declination, a stress bump, a little vibrato.
         const double u = (ts - phrase.start_s) / phrase_len;
@@ -154,10 +155,9 @@ SpeechTrack SynthesizeSpeech(const Voice& voice, double duration_s, uint64_t see
         // Formants glide from the previous vowel over the first 50 ms (coarticulation).
         const double w = Fade(since / 0.05);
         const double s = voice.formant_scale;
-        formants[i] = {
-            static_cast<float>(s * ((1 - w) * previous_vowel.f1 + w * vowel.f1)),
-            static_cast<float>(s * ((1 - w) * previous_vowel.f2 + w * vowel.f2)),
-            static_cast<float>(s * ((1 - w) * previous_vowel.f3 + w * vowel.f3))};
+        formants[i] = {static_cast<float>(s * ((1 - w) * previous_vowel.f1 + w * vowel.f1)),
+                       static_cast<float>(s * ((1 - w) * previous_vowel.f2 + w * vowel.f2)),
+                       static_cast<float>(s * ((1 - w) * previous_vowel.f3 + w * vowel.f3))};
       }
       previous_vowel = vowel;
       track.syllables.push_back(syl);

@@ -14,8 +14,8 @@ namespace ikeer::demo {
 
 // A speaker's invented voice.
 struct Voice {
-  double f0_hz = 120.0;          // mean fundamental frequency (≈ 100–130 male, 180–220 female)
-  double formant_scale = 1.0;    // vocal-tract length factor applied to the vowel formants
+  double f0_hz = 120.0;        // mean fundamental frequency (≈ 100–130 male, 180–220 female)
+  double formant_scale = 1.0;  // vocal-tract length factor applied to the vowel formants
   double syllables_per_s = 4.0;  // speaking rate
 };
 
