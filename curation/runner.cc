@@ -316,6 +316,8 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   }
   ectx.corpus_root = corpus.root();
   ectx.write_audio = job.output.write_audio;
+  ectx.robot = resources.robot.get();
+  ectx.gmr_export = job.output.gmr_export;
 
   int threads = options.threads >= 0 ? options.threads : static_cast<int>(job.run.threads);
   if (threads <= 0) threads = omp_get_num_procs();
@@ -356,6 +358,9 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   auto commit = [&](Finished& f) {
     const std::string report_path = layout.report(f.ref.id).string();
     if (job.output.reports) WriteFileAtomic(report_path, f.encoded.report.dump(1) + "\n");
+    for (const auto& [name, bytes] : f.encoded.side_files) {
+      WriteFileAtomic(layout.root / name, bytes);
+    }
     const Decision d = f.encoded.decision;
     if (d == Decision::kKeep) {
       ++kept;

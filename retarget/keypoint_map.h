@@ -14,7 +14,9 @@
 //   calibration_pose: {<joint>: rad} # robot pose matching the SMPL-X rest pose; others are 0
 //   root_scale: auto | <number>
 //   chains: {<chain>: auto | <number>}
-//   keypoints:                       # in order; a parent must be declared before its children
+//   keypoints:                       # in order; a parent must be declared before its children;
+//                                    # the first is the root: on the robot's root link, its
+//                                    # human joint gives the root orientation
 //     <name>:
 //       human: <SMPL-X joint name>
 //       robot: <URDF link or robot.yaml point>   # the tracked position (a link's origin)
@@ -100,8 +102,8 @@ struct Keypoint {
 
 class KeypointMap {
  public:
-  // Reads `yaml_path` and resolves it against `robot` (which must outlive nothing: the map
-  // copies what it needs). Throws Error naming the file and the key, link, point or joint.
+  // Reads `yaml_path` and resolves it against `robot` (the map copies what it needs; `robot`
+  // need not outlive it). Throws Error naming the file and the key, link, point or joint.
   static KeypointMap Load(const std::filesystem::path& yaml_path, const RobotDescription& robot);
 
   const std::filesystem::path& path() const { return path_; }

@@ -76,6 +76,31 @@ for key, m in samples.items():
     bits = int.from_bytes(fmt[14:16], "little")
     assert (tag, ch, rate, bits) == (3, 1, 16000, 32), (tag, ch, rate, bits)
     assert len(data) // 4 == round(T * 16000 / 30), (len(data) // 4, T)
+
+# The GMR-compatible export, when asked for.
+if len(sys.argv) > 2 and sys.argv[2] == "gmr":
+    for key, m in samples.items():
+        g = np.load(os.path.join(out, "gmr", key + ".npz"), allow_pickle=False)
+        assert set(g.files) == {"fps", "root_pos", "root_rot", "dof_pos", "dof_names",
+                                "link_body_list", "local_body_pos"}, g.files
+        dof = np.load(io.BytesIO(m["dof.npy"]))
+        quat = np.load(io.BytesIO(m["root_quat.npy"]))
+        T = dof.shape[0]
+        assert float(g["fps"]) == 30.0
+        assert g["dof_pos"].shape == (T, 29) and np.allclose(g["dof_pos"], dof, atol=1e-6)
+        assert np.allclose(g["root_rot"], quat, atol=1e-6)       # both (x, y, z, w)
+        assert list(g["dof_names"]) == json.loads(m["json"])["joint_names"]
+        bodies = list(g["link_body_list"])
+        assert bodies[0] == "pelvis" and len(bodies) == 30, bodies
+        lbp = g["local_body_pos"]
+        assert lbp.shape == (T, 30, 3)
+        assert np.abs(lbp[:, 0]).max() < 1e-12              # the root at its own origin
+        # Rigid links: every body's distance to the root-adjacent hips is constant in time for
+        # bodies on the same rigid piece; here simply: hip pitch bodies are fixed in the pelvis.
+        for b in ("left_hip_pitch_link", "right_hip_pitch_link", "waist_yaw_link"):
+            i = bodies.index(b)
+            assert np.ptp(lbp[:, i], axis=0).max() < 1e-9, b
+    print("GMR OK")
 print("OK", len(samples))
 )PY";
 
@@ -88,6 +113,18 @@ TEST(PythonReader, ReadsShardsWithTarfileAndNumpyOnly) {
   CommandResult py = RunPython(kReader, (dir / "out").string());
   EXPECT_EQ(py.exit_code, 0) << py.output;
   EXPECT_THAT(py.output, ::testing::HasSubstr("OK"));
+}
+
+TEST(PythonReader, GmrExportMatchesTheShards) {
+  ScratchDir dir("pyreader-gmr");
+  const fs::path corpus = DemoCorpus(6, 6, 5);
+  const fs::path job = WriteTestJob(dir.path(), corpus, DefaultTestStages());
+  CommandResult r = RunIkeer("run " + job.string() + " --out " + (dir / "out").string() +
+                             " --set output.gmr_export=true");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  CommandResult py = RunPython(kReader, (dir / "out").string() + " gmr");
+  EXPECT_EQ(py.exit_code, 0) << py.output;
+  EXPECT_THAT(py.output, ::testing::HasSubstr("GMR OK"));
 }
 
 }  // namespace

@@ -283,6 +283,8 @@ TEST(IkInitStageTest, NoFlipsWhenStartingMidSequence) {
         (part.trajectory.p_WR - full.trajectory.p_WR.middleRows(begin, part.trajectory.frames()))
             .cwiseAbs()
             .maxCoeff();
+    std::printf("[ ik_init ] cold start at frame %d: max joint difference %.2g rad, root %.2g m\n",
+                begin, diff, root);
     EXPECT_LT(diff, 1e-3) << "cold start at frame " << begin;
     EXPECT_LT(root, 1e-3) << "cold start at frame " << begin;
   }
