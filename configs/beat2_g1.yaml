@@ -12,6 +12,7 @@ robot: robots/unitree_g1_29dof/robot.yaml
 stages:
   - stage: load
   - stage: human_fk
+  - stage: ik_init
 output:
   dir: /data/ikeer/beat2_g1
   shard_max_mb: 512

@@ -10,6 +10,7 @@ robot: robots/unitree_g1_29dof/robot.yaml
 stages:
   - stage: load
   - stage: human_fk
+  - stage: ik_init
 output:
   dir: ../demo_out/run
   shard_max_mb: 64

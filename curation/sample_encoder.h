@@ -25,7 +25,7 @@
 #include "curation/shard_writer.h"
 
 namespace ikeer::retarget {
-class RobotDescription;
+struct RobotDescription;
 }
 
 namespace ikeer::curation {

@@ -6,7 +6,7 @@
 #include <string>
 
 namespace ikeer::retarget {
-class RobotDescription;
+struct RobotDescription;
 class SmplxBodyModel;
 }  // namespace ikeer::retarget
 

@@ -68,30 +68,22 @@ std::map<std::string, std::string> AllFiles(const fs::path& root) {
 
 class DemoCorpusTest : public ::testing::Test {
  protected:
+  // One corpus per test process (ctest runs every TEST in its own process); the determinism
+  // tests make their second one themselves.
   static void SetUpTestSuite() {
     dirs_ = new ScratchDir("demo-corpus");
-    for (const auto& [name, seed] :
-         std::vector<std::pair<std::string, int>>{{"a", 5}, {"b", 5}, {"c", 6}}) {
-      const testing::CommandResult r = MakeCorpus(
-          dirs_->path() / name, std::string(kCorpusArgs) + " --seed " + std::to_string(seed));
-      outputs_[name] = r.output;
-      exit_codes_[name] = r.exit_code;
-    }
+    const testing::CommandResult r = MakeCorpus(Root(), std::string(kCorpusArgs) + " --seed 5");
+    output_ = r.output;
+    exit_code_ = r.exit_code;
   }
   static void TearDownTestSuite() {
     delete dirs_;
     dirs_ = nullptr;
   }
-  void SetUp() override {
-    ASSERT_EQ(exit_codes_["a"], 0) << outputs_["a"];
-    ASSERT_EQ(exit_codes_["b"], 0) << outputs_["b"];
-    ASSERT_EQ(exit_codes_["c"], 0) << outputs_["c"];
-  }
+  void SetUp() override { ASSERT_EQ(exit_code_, 0) << output_; }
 
-  static fs::path Root(const std::string& name = "a") { return dirs_->path() / name; }
-  static json Truth(const std::string& name = "a") {
-    return json::parse(ReadTextFile(Root(name) / "defects.json"));
-  }
+  static fs::path Root() { return dirs_->path() / "a"; }
+  static json Truth() { return json::parse(ReadTextFile(Root() / "defects.json")); }
   static std::vector<json> Entries(const std::string& defect) {
     std::vector<json> out;
     const json truth = Truth();  // a named copy: the loop must not outlive a temporary
@@ -105,21 +97,21 @@ class DemoCorpusTest : public ::testing::Test {
     EXPECT_EQ(e.size(), 1u) << defect;
     return e.empty() ? json() : e[0];
   }
-  static fs::path NpzPath(const json& e, const std::string& name = "a") {
-    return Root(name) / "smplxflame_30" / (e["id"].get<std::string>() + ".npz");
+  static fs::path NpzPath(const json& e) {
+    return Root() / "smplxflame_30" / (e["id"].get<std::string>() + ".npz");
   }
-  static fs::path WavPath(const json& e, const std::string& name = "a") {
-    return Root(name) / "wave16k" / (e["id"].get<std::string>() + ".wav");
+  static fs::path WavPath(const json& e) {
+    return Root() / "wave16k" / (e["id"].get<std::string>() + ".wav");
   }
 
   static ScratchDir* dirs_;
-  static std::map<std::string, std::string> outputs_;
-  static std::map<std::string, int> exit_codes_;
+  static std::string output_;
+  static int exit_code_;
 };
 
 ScratchDir* DemoCorpusTest::dirs_ = nullptr;
-std::map<std::string, std::string> DemoCorpusTest::outputs_;
-std::map<std::string, int> DemoCorpusTest::exit_codes_;
+std::string DemoCorpusTest::output_;
+int DemoCorpusTest::exit_code_ = -1;
 
 // Lowest foot joint height per frame (robot Z = SMPL-X Y), and horizontal foot speeds.
 struct FootTrack {
@@ -172,7 +164,10 @@ Eigen::VectorXd WristEnergy(const io::SmplxMotion& m) {
 // ------------------------------------------------------------------------------ determinism
 
 TEST_F(DemoCorpusTest, SameSeedGivesByteIdenticalFiles) {
-  const auto a = AllFiles(Root("a")), b = AllFiles(Root("b"));
+  const fs::path again = dirs_->path() / "again";
+  const testing::CommandResult r = MakeCorpus(again, std::string(kCorpusArgs) + " --seed 5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = AllFiles(Root()), b = AllFiles(again);
   ASSERT_GT(a.size(), 20u);
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [path, bytes] : a) {
@@ -182,7 +177,10 @@ TEST_F(DemoCorpusTest, SameSeedGivesByteIdenticalFiles) {
 }
 
 TEST_F(DemoCorpusTest, DifferentSeedGivesDifferentCorpus) {
-  const auto a = AllFiles(Root("a")), c = AllFiles(Root("c"));
+  const fs::path other = dirs_->path() / "other";
+  const testing::CommandResult r = MakeCorpus(other, std::string(kCorpusArgs) + " --seed 6");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = AllFiles(Root()), c = AllFiles(other);
   EXPECT_NE(a.at("defects.json"), c.at("defects.json"));
   int same = 0;
   for (const auto& [path, bytes] : a) {
@@ -192,8 +190,8 @@ TEST_F(DemoCorpusTest, DifferentSeedGivesDifferentCorpus) {
 }
 
 TEST_F(DemoCorpusTest, PrintsASummary) {
-  const std::string& out = outputs_["a"];
-  EXPECT_THAT(out, HasSubstr(Root("a").string()));
+  const std::string& out = output_;
+  EXPECT_THAT(out, HasSubstr(Root().string()));
   EXPECT_THAT(out, HasSubstr("4 clean, 8 defective"));
   EXPECT_THAT(out, HasSubstr("12 .npz"));
   EXPECT_THAT(out, HasSubstr("11 .wav"));

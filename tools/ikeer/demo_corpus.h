@@ -32,7 +32,9 @@
 //     pelvis sways), and trans.y ≈ 1.27 m (BEAT2's range is 1.1–1.35 m). Joint centres, not
 //     the skin: the foot joints sit at the floor height, the ankles ≈ 5.8 cm above it.
 //   * Arm-stroke energy follows the audio energy envelope with a lag of 0.10–0.20 s; the NCC
-//     between wrist speed and E_a (metrics.md) is recorded per sequence (clean motion).
+//     between wrist speed and E_a (metrics.md, zero lag) is recorded per sequence: typically
+//     0.3–0.6 (mean ≈ 0.42, lowest ≈ 0.2 over 200 sequences of 20 s); with another
+//     sequence's audio it is ≈ 0.1. Mean wrist speed ≈ 0.3 m/s (BEAT2: 0.25–0.27).
 //
 // Defect vocabulary (the exact strings in defects.json, key "defect"; assigned to the
 // defective sequences in this order, cycling, so kinds spread evenly):

@@ -226,8 +226,9 @@ DemoMotion GenerateTalkingMotion(const SpeechTrack& speech, int frames, const Ge
   const double gain_r = style.amplitude * (style.right_handed ? dom : sub);
   const double gain_l = style.amplitude * (style.right_handed ? sub : dom);
   const double finger_curl = rng.Uniform(0.12, 0.3);
-  // Beat-stroke size: wrists average ≈ 0.3 m/s, the order of BEAT2's mean wrist speed
-  // (0.25–0.27 m/s, metrics.md), elbows ≈ 0.15 m/s.
+  // Beat-stroke size, chosen so that the mean speeds match BEAT2's order of magnitude
+  // (metrics.md, mean_vel): wrists ≈ 0.3 m/s (BEAT2 0.25–0.27), elbows ≈ 0.11 (0.16). The trunk
+  // is calmer than BEAT2's (pelvis ≈ 0.02 m/s vs 0.08): these speakers never step.
   constexpr double kStroke = 0.4;
 
   // --- The stance: ankle targets and the base pelvis height for a slight knee bend. ---

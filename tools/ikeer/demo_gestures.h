@@ -32,13 +32,13 @@ namespace ikeer::demo {
 // Per-sequence gesture personality.
 struct GestureStyle {
   double lag_s = 0.15;          // motion lags the audio energy by this much (0.10–0.20)
-  bool right_handed = true;     // the dominant hand gestures more
-  double beat_hz = 2.2;         // stroke tempo at medium energy
-  double amplitude = 1.0;       // overall gesture size
-  double sway_m = 0.025;        // lateral pelvis sway amplitude
-  double sway_period_s = 8.0;   // period of the weight shift
-  double toe_out_rad = 0.1;     // each foot turned outwards by this much
-  double x_m = 0.0, z_m = 0.0;  // where the speaker stands on the floor (SMPL-X X, Z)
+  bool right_handed = true;     // the dominant hand gestures more (80 % are right-handed)
+  double beat_hz = 2.2;         // stroke tempo at medium energy (1.8–2.6)
+  double amplitude = 1.0;       // overall gesture size (0.8–1.2)
+  double sway_m = 0.035;        // lateral pelvis sway amplitude (0.025–0.045)
+  double sway_period_s = 5.0;   // period of the weight shift (3.5–7)
+  double toe_out_rad = 0.1;     // each foot turned outwards by this much (0.05–0.18)
+  double x_m = 0.0, z_m = 0.0;  // where the speaker stands (SMPL-X X, Z; ±0.25)
 };
 
 // A random style within the ranges above (deterministic in the state of `rng`).
