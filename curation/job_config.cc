@@ -343,6 +343,7 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
           sc.needs = {written.back().id};
         }
         sc.params = ResolveParams(info->params, e["params"], label + ".params", &d);
+        if (info->validate) info->validate(sc.params, label + ".params", &d);
         written.push_back(std::move(sc));
       }
     }

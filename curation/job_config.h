@@ -38,7 +38,7 @@ struct StageConfig {
   std::string stage;  // registry name
   std::vector<std::string> needs;
   Params params;
-  int line = 0;       // where it was written (for messages)
+  int line = 0;  // where it was written (for messages)
 };
 
 struct CorpusConfig {
@@ -48,7 +48,7 @@ struct CorpusConfig {
   std::vector<std::string> speakers;  // ids ("2") or names ("scott")
   std::vector<std::string> ids;       // glob patterns on sequence ids
   std::vector<std::string> exclude_ids;
-  int64_t limit = 0;                  // 0 = no limit (after selection, in id order)
+  int64_t limit = 0;  // 0 = no limit (after selection, in id order)
 };
 
 struct OutputConfig {
@@ -70,8 +70,8 @@ struct JobConfig {
   std::string base_dir;  // its folder
   std::string name;
   CorpusConfig corpus;
-  std::string robot;       // absolute path of robot.yaml, or empty
-  std::string body_model;  // absolute path of an SMPL-X model .npz, or empty
+  std::string robot;                 // absolute path of robot.yaml, or empty
+  std::string body_model;            // absolute path of an SMPL-X model .npz, or empty
   std::vector<std::string> plugins;  // absolute paths
   std::vector<StageConfig> stages;   // in execution (topological) order
   OutputConfig output;

@@ -56,8 +56,7 @@ std::string Progress::Line(bool final) const {
   return buf;
 }
 
-void Progress::Update(int64_t done, int64_t frames, int64_t kept, int64_t dropped,
-                      int64_t failed) {
+void Progress::Update(int64_t done, int64_t frames, int64_t kept, int64_t dropped, int64_t failed) {
   done_ = done;
   frames_ = frames;
   kept_ = kept;

@@ -18,8 +18,12 @@ std::string TaskName(int task) {
 std::filesystem::path RunLayout::ledger(int task) const {
   return ledger_dir() / (TaskName(task) + ".sqlite");
 }
-std::filesystem::path RunLayout::task_dir(int task) const { return root / "tasks" / TaskName(task); }
-std::filesystem::path RunLayout::log(int task) const { return logs_dir() / (TaskName(task) + ".log"); }
+std::filesystem::path RunLayout::task_dir(int task) const {
+  return root / "tasks" / TaskName(task);
+}
+std::filesystem::path RunLayout::log(int task) const {
+  return logs_dir() / (TaskName(task) + ".log");
+}
 
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());

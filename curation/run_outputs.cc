@@ -46,16 +46,23 @@ struct Accumulator {
 
   json ToJson() const {
     json out;
-    out["sequences"] = {{"kept", kept}, {"dropped", dropped}, {"failed", failed},
-                        {"pending", pending}, {"total", kept + dropped + failed + pending}};
+    out["sequences"] = {{"kept", kept},
+                        {"dropped", dropped},
+                        {"failed", failed},
+                        {"pending", pending},
+                        {"total", kept + dropped + failed + pending}};
     out["frames"] = {{"in", frames_in}, {"kept", frames_kept}};
     out["samples"] = samples;
     out["kept_hours"] = kept_seconds / 3600.0;
     json st = json::array();
     for (const std::string& name : stage_order) {
       const StageStats& s = stages.at(name);
-      st.push_back({{"stage", name}, {"in", s.in}, {"kept", s.kept}, {"dropped", s.dropped},
-                    {"failed", s.failed}, {"failed_reasons", s.failed_reasons},
+      st.push_back({{"stage", name},
+                    {"in", s.in},
+                    {"kept", s.kept},
+                    {"dropped", s.dropped},
+                    {"failed", s.failed},
+                    {"failed_reasons", s.failed_reasons},
                     {"seconds", s.seconds}});
     }
     out["stages"] = st;
@@ -65,7 +72,8 @@ struct Accumulator {
 };
 
 void Accumulate(const Ledger& ledger, Accumulator* acc, std::vector<std::string>* manifest,
-                std::vector<std::string>* rejected, std::map<std::string, std::map<std::string, int64_t>>* shards) {
+                std::vector<std::string>* rejected,
+                std::map<std::string, std::map<std::string, int64_t>>* shards) {
   ledger.ForEachRow([&](const LedgerRow& row) {
     if (row.state == SequenceState::kPending) {
       ++acc->pending;
@@ -176,8 +184,10 @@ MergeResult MergeRun(const RunLayout& layout, int num_tasks) {
     for (const auto& [shard, n] : by_shard) {
       list.push_back({{"url", "shards/" + shard}, {"nsamples", n}});
     }
-    json index = {{"__kind__", "wids-shard-index-v1"}, {"wids_version", 1},
-                  {"name", split}, {"shardlist", list}};
+    json index = {{"__kind__", "wids-shard-index-v1"},
+                  {"wids_version", 1},
+                  {"name", split},
+                  {"shardlist", list}};
     WriteFileAtomic(layout.index(split), index.dump(2) + "\n");
   }
   result.kept = acc.kept;

@@ -3,9 +3,9 @@
 //
 // Per task (OUT/tasks/task-NNN/): manifest.jsonl, rejected.jsonl, stats.json.
 // Merged (OUT/): manifest.jsonl, rejected.jsonl, stats.json, {split}.index.json (wids shard
-// index: {"__kind__": "wids-shard-index-v1", "wids_version": 1, "shardlist": [{"url", "nsamples"}]}).
-// Rows are sorted by sequence id, so the merged files do not depend on how the corpus was split
-// into tasks.
+// index: {"__kind__": "wids-shard-index-v1", "wids_version": 1, "shardlist": [{"url",
+// "nsamples"}]}). Rows are sorted by sequence id, so the merged files do not depend on how the
+// corpus was split into tasks.
 #pragma once
 
 #include <nlohmann/json.hpp>

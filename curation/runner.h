@@ -27,9 +27,9 @@ struct RunOptions {
   int threads = -1;                    // --threads (overrides run.threads); -1 = config
   int task = 0;                        // --shard I/N (or SLURM_ARRAY_TASK_ID/COUNT)
   int num_tasks = 1;
-  bool restart = false;                // --restart: discard this task's previous outputs
-  bool retry_failed = false;           // --retry-failed: process failed sequences again
-  std::string progress;                // --progress (overrides run.progress); empty = config
+  bool restart = false;       // --restart: discard this task's previous outputs
+  bool retry_failed = false;  // --retry-failed: process failed sequences again
+  std::string progress;       // --progress (overrides run.progress); empty = config
   // For tests and tools: stop after this many committed sequences (0 = no limit), as if killed.
   int64_t stop_after = 0;
 };
@@ -38,13 +38,13 @@ struct RunSummary {
   std::string out_dir;
   int task = 0;
   int num_tasks = 1;
-  int64_t selected = 0;       // sequences of this task
-  int64_t already_done = 0;   // finished in an earlier run
-  int64_t processed = 0;      // finished in this run
+  int64_t selected = 0;                                    // sequences of this task
+  int64_t already_done = 0;                                // finished in an earlier run
+  int64_t processed = 0;                                   // finished in this run
   int64_t kept = 0, dropped = 0, failed = 0, pending = 0;  // whole task, after this run
-  int64_t frames = 0;         // frames processed in this run
+  int64_t frames = 0;                                      // frames processed in this run
   double seconds = 0;
-  bool merged = false;        // global listings written (single-task runs)
+  bool merged = false;  // global listings written (single-task runs)
 };
 
 // Runs the job. `registry` holds the stages the caller offers (the ikeer executable registers

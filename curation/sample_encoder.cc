@@ -85,8 +85,8 @@ ShardSample EncodePiece(const Sequence& seq, const EncodeContext& ctx, const Pie
   sample.members.emplace_back("dof.npy", Npy({T, dofs}, dof));
   sample.members.emplace_back("root_pos.npy", Npy({T, 3}, root_pos));
   sample.members.emplace_back("root_quat.npy", Npy({T, 4}, root_quat));
-  sample.members.emplace_back(
-      "contacts.npy", io::SerializeNpy(io::NpyArray::FromBools({T, 2}, contacts)));
+  sample.members.emplace_back("contacts.npy",
+                              io::SerializeNpy(io::NpyArray::FromBools({T, 2}, contacts)));
   sample.members.emplace_back("mel.npy", Npy({T, mel_bins}, mel));
   if (ctx.write_audio && seq.audio.sample_rate > 0) {
     // Frame i starts at sample round(i * rate / fps), exactly as the load stage aligned it.
@@ -96,7 +96,8 @@ ShardSample EncodePiece(const Sequence& seq, const EncodeContext& ctx, const Pie
                                          static_cast<int64_t>(seq.audio.samples.size()));
     io::Audio span;
     span.sample_rate = seq.audio.sample_rate;
-    if (a1 > a0) span.samples.assign(seq.audio.samples.begin() + a0, seq.audio.samples.begin() + a1);
+    if (a1 > a0)
+      span.samples.assign(seq.audio.samples.begin() + a0, seq.audio.samples.begin() + a1);
     sample.members.emplace_back("audio.wav", io::EncodeWavFloat(span));
   }
   sample.members.emplace_back("json", meta.dump(1) + "\n");
@@ -140,9 +141,9 @@ std::string EncodeGmrNpz(const retarget::RobotTrajectory& r, int begin, int end,
   arrays.emplace_back("root_pos", io::NpyArray::FromDoubles({T, 3}, root_pos));
   arrays.emplace_back("root_rot", io::NpyArray::FromDoubles({T, 4}, root_rot));
   arrays.emplace_back("dof_pos", io::NpyArray::FromDoubles({T, nq}, dof_pos));
-  arrays.emplace_back("dof_names", io::NpyArray::FromStrings({static_cast<int64_t>(
-                                                                 description.joint_names.size())},
-                                                             description.joint_names));
+  arrays.emplace_back(
+      "dof_names", io::NpyArray::FromStrings({static_cast<int64_t>(description.joint_names.size())},
+                                             description.joint_names));
   arrays.emplace_back("link_body_list",
                       io::NpyArray::FromStrings({static_cast<int64_t>(bodies.size())}, bodies));
   arrays.emplace_back("local_body_pos", io::NpyArray::FromDoubles({T, B, 3}, local_body_pos));
@@ -191,18 +192,19 @@ EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
   }
   const std::string motion_rel = RelativeTo(seq.ref.motion_path, ctx.corpus_root);
   const std::string audio_rel = RelativeTo(seq.ref.audio_path, ctx.corpus_root);
-  out.report = {{"id", seq.ref.id},
-                {"split", seq.ref.split},
-                {"speaker", seq.ref.speaker},
-                {"speaker_id", seq.ref.speaker_id},
-                {"emotion", seq.ref.emotion},
-                {"source", {{"motion", motion_rel}, {"audio", audio_rel},
-                            {"motion_sha256", seq.source_hash}}},
-                {"frames", seq.frames()},
-                {"fps", seq.fps()},
-                {"decision", DecisionName(out.decision)},
-                {"config_hash", ctx.config_hash},
-                {"stages", stages}};
+  out.report = {
+      {"id", seq.ref.id},
+      {"split", seq.ref.split},
+      {"speaker", seq.ref.speaker},
+      {"speaker_id", seq.ref.speaker_id},
+      {"emotion", seq.ref.emotion},
+      {"source",
+       {{"motion", motion_rel}, {"audio", audio_rel}, {"motion_sha256", seq.source_hash}}},
+      {"frames", seq.frames()},
+      {"fps", seq.fps()},
+      {"decision", DecisionName(out.decision)},
+      {"config_hash", ctx.config_hash},
+      {"stages", stages}};
 
   if (rejection != nullptr) {
     out.report["reason"] = rejection->reason;
@@ -231,30 +233,33 @@ EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
     const Piece& p = pieces[k];
     const std::string key =
         SampleKeyForPiece(seq.ref.id, static_cast<int>(k), static_cast<int>(pieces.size()));
-    json meta = {{"key", key},
-                 {"id", seq.ref.id},
-                 {"fps", seq.fps()},
-                 {"frames", p.end - p.begin},
-                 {"duration_s", (p.end - p.begin) / seq.fps()},
-                 {"frame_offset", p.begin},
-                 {"time_offset_s", p.begin / seq.fps()},
-                 {"sample_rate", seq.audio.sample_rate},
-                 {"has_audio", seq.has_audio},
-                 {"split", seq.ref.split},
-                 {"speaker", seq.ref.speaker},
-                 {"speaker_id", seq.ref.speaker_id},
-                 {"emotion", seq.ref.emotion},
-                 {"source", {{"motion", motion_rel}, {"audio", audio_rel},
-                             {"motion_sha256", seq.source_hash}}},
-                 {"robot", {{"name", ctx.robot_name}, {"hash", ctx.robot_hash}}},
-                 {"config_hash", ctx.config_hash},
-                 {"joint_names", ctx.joint_names},
-                 {"motion_layout", "rot6d[R(:,0) R(:,1)] (6) | dof (29) | root_pos (3)"},
-                 {"root_quat_order", "xyzw"},
-                 {"frame", "Z-up, X forward, Y left; metres, radians"},
-                 {"metrics", metrics}};
-    json sample_row = {{"key", key}, {"frames", p.end - p.begin},
-                       {"frame_offset", p.begin}, {"duration_s", (p.end - p.begin) / seq.fps()}};
+    json meta = {
+        {"key", key},
+        {"id", seq.ref.id},
+        {"fps", seq.fps()},
+        {"frames", p.end - p.begin},
+        {"duration_s", (p.end - p.begin) / seq.fps()},
+        {"frame_offset", p.begin},
+        {"time_offset_s", p.begin / seq.fps()},
+        {"sample_rate", seq.audio.sample_rate},
+        {"has_audio", seq.has_audio},
+        {"split", seq.ref.split},
+        {"speaker", seq.ref.speaker},
+        {"speaker_id", seq.ref.speaker_id},
+        {"emotion", seq.ref.emotion},
+        {"source",
+         {{"motion", motion_rel}, {"audio", audio_rel}, {"motion_sha256", seq.source_hash}}},
+        {"robot", {{"name", ctx.robot_name}, {"hash", ctx.robot_hash}}},
+        {"config_hash", ctx.config_hash},
+        {"joint_names", ctx.joint_names},
+        {"motion_layout", "rot6d[R(:,0) R(:,1)] (6) | dof (29) | root_pos (3)"},
+        {"root_quat_order", "xyzw"},
+        {"frame", "Z-up, X forward, Y left; metres, radians"},
+        {"metrics", metrics}};
+    json sample_row = {{"key", key},
+                       {"frames", p.end - p.begin},
+                       {"frame_offset", p.begin},
+                       {"duration_s", (p.end - p.begin) / seq.fps()}};
     if (has_robot) {
       out.samples.push_back(EncodePiece(seq, ctx, p, key, meta));
       if (ctx.gmr_export && ctx.robot != nullptr) {

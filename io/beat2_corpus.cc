@@ -182,16 +182,20 @@ SmplxMotion Beat2Corpus::LoadMotion(const std::string& path) {
   std::vector<double> pv = poses.ToDoubles(path + ":poses");
   std::vector<double> tv = trans.ToDoubles(path + ":trans");
   // Both arrays are C-order (row-major); Eigen's default is column-major.
-  m.poses = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      pv.data(), T, 165);
-  m.trans = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      tv.data(), T, 3);
+  m.poses =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          pv.data(), T, 165);
+  m.trans =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          tv.data(), T, 3);
   if (npz.Has("betas")) {
     const NpyArray& b = npz.Get("betas");
     std::vector<double> bv = b.ToDoubles(path + ":betas");
     // Some exports store betas per frame (T, N): BEAT2's are (300,), constant per sequence.
-    if (b.ndim() == 2 && b.shape[0] > 0) bv.resize(b.shape[1]);
-    else if (b.ndim() != 1) shape_error("betas", b, "(N,)");
+    if (b.ndim() == 2 && b.shape[0] > 0)
+      bv.resize(b.shape[1]);
+    else if (b.ndim() != 1)
+      shape_error("betas", b, "(N,)");
     m.betas = Eigen::Map<const Eigen::VectorXd>(bv.data(), bv.size());
   }
   if (npz.Has("mocap_frame_rate")) {

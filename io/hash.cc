@@ -26,8 +26,7 @@ MdCtx NewSha256() {
 std::array<unsigned char, 32> Finish(EVP_MD_CTX* ctx) {
   std::array<unsigned char, 32> digest{};
   unsigned int len = 0;
-  Check(EVP_DigestFinal_ex(ctx, digest.data(), &len) == 1 && len == 32,
-        "OpenSSL: SHA-256 failed");
+  Check(EVP_DigestFinal_ex(ctx, digest.data(), &len) == 1 && len == 32, "OpenSSL: SHA-256 failed");
   return digest;
 }
 

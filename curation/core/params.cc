@@ -17,6 +17,7 @@ const char* ParamTypeName(ParamType type) {
     case ParamType::kString: return "string";
     case ParamType::kDoubleList: return "list of double";
     case ParamType::kStringList: return "list of string";
+    case ParamType::kMapList: return "list of mappings";
   }
   return "?";
 }
@@ -46,6 +47,11 @@ std::string FormatParamValue(const ParamValue& value) {
     std::string operator()(const std::vector<std::string>& v) const {
       std::string out = "[";
       for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + v[i];
+      return out + "]";
+    }
+    std::string operator()(const MapList& v) const {
+      std::string out = "[";
+      for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + v[i].yaml;
       return out + "]";
     }
   };
@@ -148,6 +154,35 @@ ParamDecls& ParamDecls::StringList(std::string name, std::vector<std::string> de
   return Add(std::move(s));
 }
 
+namespace {
+
+// A YAML node as one line of flow-style YAML (stable text for hashing and listings).
+std::string FlowYaml(const YAML::Node& node) {
+  YAML::Emitter out;
+  out.SetMapFormat(YAML::Flow);
+  out.SetSeqFormat(YAML::Flow);
+  out << node;
+  return out.c_str();
+}
+
+}  // namespace
+
+ParamDecls& ParamDecls::MapList(std::string name, const std::string& def_yaml, std::string doc) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = ParamType::kMapList;
+  curation::MapList def;
+  const YAML::Node node = YAML::Load(def_yaml);
+  Check(node.IsSequence() || node.IsNull(), "default of '" + s.name + "' is not a YAML list");
+  for (size_t i = 0; i < node.size(); ++i) {
+    Check(node[i].IsMap(), "default of '" + s.name + "' has an entry that is not a mapping");
+    def.push_back({FlowYaml(node[i]), 0});
+  }
+  s.default_value = std::move(def);
+  s.doc = std::move(doc);
+  return Add(std::move(s));
+}
+
 void Params::Set(const std::string& name, ParamValue value, bool from_config) {
   values_[name] = std::move(value);
   if (from_config) set_[name] = true;
@@ -159,7 +194,8 @@ const ParamValue& Params::Get(const std::string& name, ParamType type) const {
   Check(it != values_.end(), "internal: parameter '" + name + "' was not declared");
   static constexpr ParamType kIndexType[] = {ParamType::kBool,   ParamType::kInt,
                                              ParamType::kDouble, ParamType::kString,
-                                             ParamType::kDoubleList, ParamType::kStringList};
+                                             ParamType::kDoubleList, ParamType::kStringList,
+                                             ParamType::kMapList};
   Check(kIndexType[it->second.index()] == type,
         "internal: parameter '" + name + "' read as " + ParamTypeName(type));
   return it->second;
@@ -180,6 +216,9 @@ const std::vector<double>& Params::GetDoubleList(const std::string& n) const {
 }
 const std::vector<std::string>& Params::GetStringList(const std::string& n) const {
   return std::get<std::vector<std::string>>(Get(n, ParamType::kStringList));
+}
+const MapList& Params::GetMapList(const std::string& n) const {
+  return std::get<MapList>(Get(n, ParamType::kMapList));
 }
 
 namespace {
@@ -311,6 +350,21 @@ std::optional<ParamValue> ConvertValue(const ParamSpec& spec, const YAML::Node& 
           continue;
         }
         values.push_back(node[i].Scalar());
+      }
+      if (!ok) return std::nullopt;
+      return ParamValue(values);
+    }
+    case ParamType::kMapList: {
+      if (!node.IsSequence()) return type_error(is_scalar ? "'" + text + "'" : "a map");
+      MapList values;
+      for (size_t i = 0; i < node.size(); ++i) {
+        if (!node[i].IsMap()) {
+          d->Add(node[i], key + "[" + std::to_string(i) + "]", "expected a mapping");
+          ok = false;
+          continue;
+        }
+        const int line = node[i].Mark().is_null() ? 0 : node[i].Mark().line + 1;
+        values.push_back({FlowYaml(node[i]), line});
       }
       if (!ok) return std::nullopt;
       return ParamValue(values);

@@ -29,11 +29,21 @@
 
 namespace ikeer::curation {
 
-enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringList };
+enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringList, kMapList };
 const char* ParamTypeName(ParamType type);
 
-using ParamValue =
-    std::variant<bool, int64_t, double, std::string, std::vector<double>, std::vector<std::string>>;
+// One entry of a kMapList parameter: a YAML mapping kept as (flow-style) YAML text, so a
+// component can hold nested, component-defined settings (e.g. ikeer_refine's list of losses,
+// each `{loss: name, weight: w, params: {...}}`) that it validates itself (StageInfo::validate).
+// `line` is where the entry starts in the job file (1-based; 0 = unknown, e.g. a default).
+struct MapListEntry {
+  std::string yaml;
+  int line = 0;
+};
+using MapList = std::vector<MapListEntry>;
+
+using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<double>,
+                                std::vector<std::string>, MapList>;
 
 struct ParamSpec {
   std::string name;
@@ -62,6 +72,9 @@ class ParamDecls {
                          int size = -1, std::optional<double> min = std::nullopt,
                          std::optional<double> max = std::nullopt);
   ParamDecls& StringList(std::string name, std::vector<std::string> def, std::string doc);
+  // A list of YAML mappings; `def_yaml` is the default as YAML text of a sequence of mappings.
+  // Only the shape (a list of mappings) is checked here; the component checks the contents.
+  ParamDecls& MapList(std::string name, const std::string& def_yaml, std::string doc);
 
   const std::vector<ParamSpec>& specs() const { return specs_; }
   const ParamSpec* Find(const std::string& name) const;
@@ -81,6 +94,7 @@ class Params {
   const std::string& GetString(const std::string& name) const;
   const std::vector<double>& GetDoubleList(const std::string& name) const;
   const std::vector<std::string>& GetStringList(const std::string& name) const;
+  const curation::MapList& GetMapList(const std::string& name) const;
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
   // True when the value came from the config rather than the default.
   bool IsSet(const std::string& name) const { return set_.count(name) > 0; }

@@ -43,21 +43,21 @@ struct StageOutcome {
   std::string reason;   // machine-readable reason code for drop/fail, e.g. "floating"
   std::string details;  // human-readable explanation with the numbers
   Metrics metrics;
-  double seconds = 0;   // wall time spent (reports only; never written into shards)
+  double seconds = 0;  // wall time spent (reports only; never written into shards)
 };
 
 struct Sequence {
   io::SequenceRef ref;
 
   // --- filled by the `load` stage ---
-  std::string source_hash;           // SHA-256 of the motion .npz bytes
+  std::string source_hash;  // SHA-256 of the motion .npz bytes
   std::optional<io::SmplxMotion> motion;
-  io::Audio audio;                   // the audio span of the motion, 16 kHz mono (may be empty)
+  io::Audio audio;  // the audio span of the motion, 16 kHz mono (may be empty)
   bool has_audio = false;
-  double audio_overlap_s = 0;        // seconds of motion that have audio under them
-  double audio_source_s = 0;         // length of the audio file (s)
-  io::FeatureMatrix log_mel;         // (T, 80) natural-log mel power at the motion frames
-  Eigen::VectorXd audio_energy;      // (T) E_a, the method's audio energy envelope
+  double audio_overlap_s = 0;    // seconds of motion that have audio under them
+  double audio_source_s = 0;     // length of the audio file (s)
+  io::FeatureMatrix log_mel;     // (T, 80) natural-log mel power at the motion frames
+  Eigen::VectorXd audio_energy;  // (T) E_a, the method's audio energy envelope
 
   // --- filled by `human_fk` ---
   std::optional<retarget::HumanKeypoints> human;

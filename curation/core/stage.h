@@ -74,6 +74,12 @@ struct StageInfo {
   StageFactory create;
   // Stages this one needs by default when a job does not say (e.g. ik_init needs human_fk).
   std::vector<std::string> default_needs = {};
+  // Optional checks of the resolved parameters that the declarations cannot express (e.g. the
+  // entries of a list-of-mappings parameter). Called by the job-config loader right after the
+  // parameters are resolved, before any work starts; problems go to `diagnostics` with their
+  // key path (and line when known).
+  std::function<void(const Params& params, const std::string& where, Diagnostics* diagnostics)>
+      validate = {};
 };
 
 }  // namespace ikeer::curation

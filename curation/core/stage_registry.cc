@@ -6,9 +6,12 @@ namespace ikeer::curation {
 
 const char* DecisionName(Decision d) {
   switch (d) {
-    case Decision::kKeep: return "keep";
-    case Decision::kDrop: return "drop";
-    case Decision::kFail: return "fail";
+    case Decision::kKeep:
+      return "keep";
+    case Decision::kDrop:
+      return "drop";
+    case Decision::kFail:
+      return "fail";
   }
   return "?";
 }

@@ -12,8 +12,7 @@ using curation::StageResult;
 
 class HumanFkStage : public curation::Stage {
  public:
-  HumanFkStage(const Params& p, const curation::JobResources& r)
-      : body_model_(r.body_model.get()) {
+  HumanFkStage(const Params& p, const curation::JobResources& r) : body_model_(r.body_model.get()) {
     options_.hands = p.GetBool("hands");
     options_.face = p.GetBool("face");
   }
@@ -38,7 +37,8 @@ curation::StageInfo HumanFkStageInfo() {
   curation::ParamDecls d;
   d.Bool("hands", false, "also compute the 30 finger joints (25-54)")
       .Bool("face", false, "also compute jaw and eyes (22-24)");
-  return {"human_fk", "SMPL-X forward kinematics to global joints in the robot's Z-up frame",
+  return {"human_fk",
+          "SMPL-X forward kinematics to global joints in the robot's Z-up frame",
           std::move(d),
           [](const Params& p, const curation::JobResources& r) {
             return std::make_unique<HumanFkStage>(p, r);

@@ -2,22 +2,22 @@
 
 #include <unistd.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-#include <sys/wait.h>
 
 namespace ikeer::testing {
 
 ScratchDir::ScratchDir(const std::string& tag) {
   // PID + a counter keep parallel ctest processes apart without a random source.
   static int counter = 0;
-  path_ = std::filesystem::temp_directory_path() /
-          ("ikeer-test-" + tag + "-" + std::to_string(::getpid()) + "-" +
-           std::to_string(counter++));
+  path_ =
+      std::filesystem::temp_directory_path() /
+      ("ikeer-test-" + tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::filesystem::remove_all(path_);
   std::filesystem::create_directories(path_);
 }
@@ -53,9 +53,9 @@ CommandResult RunCommand(const std::string& command) {
 
 CommandResult RunPython(const std::string& script, const std::string& args) {
   static int counter = 0;
-  std::filesystem::path file = std::filesystem::temp_directory_path() /
-                               ("ikeer-py-" + std::to_string(::getpid()) + "-" +
-                                std::to_string(counter++) + ".py");
+  std::filesystem::path file =
+      std::filesystem::temp_directory_path() /
+      ("ikeer-py-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".py");
   WriteTextFile(file, script);
   CommandResult r = RunCommand(std::string(IKEER_PYTHON) + " " + file.string() + " " + args);
   std::filesystem::remove(file);

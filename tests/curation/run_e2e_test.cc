@@ -16,8 +16,8 @@ namespace ikeer::testing {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 constexpr int kSequences = 16;
 constexpr double kSeconds = 6;
@@ -26,9 +26,7 @@ constexpr int kSeed = 11;
 fs::path Corpus() { return DemoCorpus(kSequences, kSeconds, kSeed); }
 
 // The demo corpus's truth, for the expectations below.
-json Defects() {
-  return json::parse(ReadTextFile(Corpus() / "defects.json"));
-}
+json Defects() { return json::parse(ReadTextFile(Corpus() / "defects.json")); }
 
 std::string RunArgs(const fs::path& job, const fs::path& out, const std::string& extra = "") {
   return "run " + job.string() + " --out " + out.string() + " " + extra;
@@ -94,8 +92,9 @@ TEST(RunE2E, WritesShardsListingsAndReportsForEverySequence) {
 
   const json stats = json::parse(ReadTextFile(out / "stats.json"));
   EXPECT_EQ(stats["sequences"]["kept"].get<size_t>(), manifest.size());
-  EXPECT_EQ(stats["sequences"]["dropped"].get<size_t>() + stats["sequences"]["failed"].get<size_t>(),
-            rejected.size());
+  EXPECT_EQ(
+      stats["sequences"]["dropped"].get<size_t>() + stats["sequences"]["failed"].get<size_t>(),
+      rejected.size());
   EXPECT_TRUE(stats["complete"].get<bool>());
   ASSERT_FALSE(stats["stages"].empty());
   EXPECT_EQ(stats["stages"][0]["stage"], "load");
@@ -268,26 +267,25 @@ TEST(RunE2E, StatusCountsStatesAndReasons) {
 TEST(RunE2E, ConfigAndPluginErrorsExitBeforeAnyWork) {
   ScratchDir dir("e2e-cfgerr");
   const fs::path out = dir / "out";
-  const fs::path job = WriteTestJob(dir.path(), Corpus(), DefaultTestStages(),
-                                    "");
+  const fs::path job = WriteTestJob(dir.path(), Corpus(), DefaultTestStages(), "");
   CommandResult bad_key = RunIkeer(RunArgs(job, out, "--set stages.load.params.nfft=3"));
   EXPECT_EQ(bad_key.exit_code, 2);
   EXPECT_THAT(bad_key.output, HasSubstr("stages[0] (load).params.nfft: unknown parameter"));
   EXPECT_FALSE(fs::exists(out));
 
-  WriteTextFile(dir / "bad_plugin.yaml",
-                "corpus: {path: " + Corpus().string() + "}\nplugins: [nope/libmissing.so]\n"
-                "stages: [load]\n");
-  CommandResult missing = RunIkeer("run " + (dir / "bad_plugin.yaml").string() + " --out " +
-                                   out.string());
+  WriteTextFile(dir / "bad_plugin.yaml", "corpus: {path: " + Corpus().string() +
+                                             "}\nplugins: [nope/libmissing.so]\n"
+                                             "stages: [load]\n");
+  CommandResult missing =
+      RunIkeer("run " + (dir / "bad_plugin.yaml").string() + " --out " + out.string());
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.output, HasSubstr("libmissing.so: file not found"));
 
   WriteTextFile(dir / "no_entry.yaml", "corpus: {path: " + Corpus().string() + "}\nplugins: [" +
                                            std::string(IKEER_TEST_NO_ENTRY_PLUGIN) +
                                            "]\nstages: [load]\n");
-  CommandResult no_entry = RunIkeer("run " + (dir / "no_entry.yaml").string() + " --out " +
-                                    out.string());
+  CommandResult no_entry =
+      RunIkeer("run " + (dir / "no_entry.yaml").string() + " --out " + out.string());
   EXPECT_EQ(no_entry.exit_code, 2);
   EXPECT_THAT(no_entry.output, HasSubstr("no entry point 'ikeer_plugin_register'"));
   EXPECT_FALSE(fs::exists(out));

@@ -14,10 +14,10 @@ namespace ikeer::io {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::ElementsAre;
-using ::testing::HasSubstr;
 using ikeer::testing::RunPython;
 using ikeer::testing::ScratchDir;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
 
 // Writes a BEAT2-layout folder with numpy: exactly BEAT2's keys, dtypes and shapes, and a float
 // WAV written by hand (Python's `wave` cannot write format tag 3).
@@ -89,8 +89,8 @@ TEST_F(Beat2CorpusTest, ListsSequencesWithIdFieldsAndSplits) {
   EXPECT_EQ(s.index_start, 70);
   EXPECT_EQ(s.emotion, "happiness");  // 65-72
   EXPECT_EQ(s.split, "val");
-  EXPECT_EQ(c.sequences()[0].emotion, "fear");         // 103-110
-  EXPECT_EQ(c.sequences()[3].emotion, "anger");        // 73-80
+  EXPECT_EQ(c.sequences()[0].emotion, "fear");          // 103-110
+  EXPECT_EQ(c.sequences()[3].emotion, "anger");         // 73-80
   EXPECT_EQ(c.sequences()[4].emotion, "conversation");  // type 1
   EXPECT_EQ(c.sequences()[1].emotion, "neutral");
   EXPECT_EQ(fs::path(s.motion_path), root() / "smplxflame_30" / "2_scott_0_70_70.npz");
@@ -119,8 +119,7 @@ TEST_F(Beat2CorpusTest, SelectsBySplitSpeakerAndIdPattern) {
 
 TEST_F(Beat2CorpusTest, LoadsMotionExactlyAsNumpyWroteIt) {
   for (const std::string id : {"2_scott_0_1_1", "2_scott_0_70_70"}) {  // savez and savez_compressed
-    SmplxMotion m =
-        Beat2Corpus::LoadMotion((root() / "smplxflame_30" / (id + ".npz")).string());
+    SmplxMotion m = Beat2Corpus::LoadMotion((root() / "smplxflame_30" / (id + ".npz")).string());
     EXPECT_EQ(m.fps, 30);
     EXPECT_EQ(m.model, "smplx2020");
     EXPECT_EQ(m.gender, "neutral");
@@ -132,7 +131,8 @@ TEST_F(Beat2CorpusTest, LoadsMotionExactlyAsNumpyWroteIt) {
 import sys, numpy as np
 p = np.load(sys.argv[1])
 print(repr(float(p[3, 7])), repr(float(p[-1, 164])), p.shape[0])
-)PY", (root() / ("poses_" + id + ".npy")).string());
+)PY",
+                           (root() / ("poses_" + id + ".npy")).string());
     ASSERT_EQ(check.exit_code, 0) << check.output;
     std::istringstream in(check.output);
     double a, b;
@@ -165,8 +165,7 @@ TEST_F(Beat2CorpusTest, MalformedMotionNamesTheFileAndTheProblem) {
     EXPECT_THAT(e.what(), HasSubstr("no_trans.npz"));
     EXPECT_THAT(e.what(), HasSubstr("trans"));
   }
-  EXPECT_THROW(Beat2Corpus::LoadAudio((root() / "wave16k" / "6_carla_1_3_3.wav").string()),
-               Error);
+  EXPECT_THROW(Beat2Corpus::LoadAudio((root() / "wave16k" / "6_carla_1_3_3.wav").string()), Error);
 }
 
 TEST_F(Beat2CorpusTest, AudioAlignsByTimeWhateverItsLength) {

@@ -68,7 +68,8 @@ class DropById : public Stage {
 extern "C" int ikeer_plugin_register(PluginContext* ctx) {
   if (ctx->abi_version != IKEER_PLUGIN_ABI_VERSION) return 1;
   ctx->stages->Register(
-      {"synthetic_retarget", "test plug-in: a deterministic fake robot trajectory",
+      {"synthetic_retarget",
+       "test plug-in: a deterministic fake robot trajectory",
        ParamDecls()
            .Int("joints", 29, 1, 64, "number of joint angles to make")
            .Int("delay_ms", 0, 0, 10000, "sleep per sequence (kill tests)"),

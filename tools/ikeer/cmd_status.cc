@@ -28,8 +28,8 @@ cli::Action Setup(CLI::App* sub) {
     const int num_tasks = run.value("num_tasks", 1);
     std::cout << "run: " << layout.root.string() << "\n"
               << "  job " << run.value("job_name", "") << " (" << run.value("job_file", "")
-              << "), config " << run.value("config_hash", "").substr(0, 12) << ", "
-              << num_tasks << " task(s)\n";
+              << "), config " << run.value("config_hash", "").substr(0, 12) << ", " << num_tasks
+              << " task(s)\n";
     int64_t totals[4] = {0, 0, 0, 0};
     std::map<std::string, int64_t> reasons;
     for (int t = 0; t < num_tasks; ++t) {
@@ -59,8 +59,9 @@ cli::Action Setup(CLI::App* sub) {
       std::cout << "by reason:\n";
       for (const auto& [r, n] : reasons) std::cout << "  " << r << ": " << n << "\n";
     }
-    std::cout << (totals[0] == 0 ? "nothing left to do\n"
-                                 : std::to_string(totals[0]) + " sequence(s) left: run again to resume\n");
+    std::cout << (totals[0] == 0
+                      ? "nothing left to do\n"
+                      : std::to_string(totals[0]) + " sequence(s) left: run again to resume\n");
     return cli::kExitOk;
   };
 }

@@ -42,6 +42,6 @@ struct CommandRegistrar {
 
 #define IKEER_COMMAND_CONCAT2(a, b) a##b
 #define IKEER_COMMAND_CONCAT(a, b) IKEER_COMMAND_CONCAT2(a, b)
-#define IKEER_COMMAND(name, description, setup)                                   \
+#define IKEER_COMMAND(name, description, setup)                                         \
   static ::ikeer::cli::CommandRegistrar IKEER_COMMAND_CONCAT(ikeer_command_, __LINE__)( \
       name, description, setup)

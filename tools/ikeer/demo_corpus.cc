@@ -42,12 +42,6 @@ int DemoRandom::UniformInt(int lo, int hi) {
   return std::min(v, hi);
 }
 
-double DemoRandom::Gaussian() {
-  const double u1 = 1.0 - Uniform();  // (0, 1]
-  const double u2 = Uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
-
 // ---------------------------------------------------------------------------------------------
 // The corpus
 

@@ -73,7 +73,7 @@
 //   audio_seconds is 0 for missing_audio and the cut length for length_mismatch.
 //
 // Determinism: everything derives from `seed` through DemoRandom (std::mt19937_64, own
-// uniform/normal transforms, so libstdc++'s distributions never matter); the files are byte-
+// uniform transforms, so libstdc++'s distributions never matter); the files are byte-
 // identical for the same seed and options (same build). Single-threaded on purpose.
 #pragma once
 
@@ -90,8 +90,8 @@ inline constexpr int kDemoSampleRate = 16000;
 // Height (SMPL-X Y = robot Z, metres) of the lowest foot joint on clean frames.
 inline constexpr double kDemoFloorHeight = 0.0;
 
-// The seeded random source of the generators. Uniform and Gaussian draws are computed here from
-// the raw 64-bit engine output, so the stream is the same with every standard library.
+// The seeded random source of the generators. Uniform draws are computed here from the raw
+// 64-bit engine output, so the stream is the same with every standard library.
 class DemoRandom {
  public:
   explicit DemoRandom(uint64_t seed) : engine_(seed) {}
@@ -102,7 +102,6 @@ class DemoRandom {
   double Uniform();                      // [0, 1)
   double Uniform(double lo, double hi);  // [lo, hi)
   int UniformInt(int lo, int hi);        // [lo, hi], inclusive
-  double Gaussian();                     // standard normal (Box–Muller)
   bool Bernoulli(double p) { return Uniform() < p; }
 
  private:

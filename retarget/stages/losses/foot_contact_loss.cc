@@ -1,0 +1,79 @@
+// Loss `foot_contact`: while the human foot is in contact (ground_contact.h), the robot's sole
+// points rest on the floor z = 0 (the targets are shifted so the human's planted soles are
+// there): per contact frame and sole point, r = z_W (m). Points below the floor count as much
+// as points above it, so the foot neither hovers nor sinks.
+#include <cmath>
+
+#include "io/error.h"
+#include "retarget/stages/losses/builtin_losses.h"
+#include "retarget/stages/losses/foot_points.h"
+
+namespace ikeer::retarget {
+namespace {
+
+class SoleHeightCost final : public ceres::CostFunction {
+ public:
+  SoleHeightCost(const RobotModel& model, std::vector<BodyPoint> points,
+                 const Eigen::Matrix3d& R_WR, double sqrt_weight)
+      : fk_(model), points_(std::move(points)), R_WR_(R_WR), s_(sqrt_weight) {
+    set_num_residuals(static_cast<int>(points_.size()));
+    mutable_parameter_block_sizes()->push_back(fk_.block_size());
+  }
+
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    fk_.Update(R_WR_, x[0]);
+    const int n = fk_.block_size();
+    for (size_t k = 0; k < points_.size(); ++k) {
+      residuals[k] = s_ * fk_.Position(points_[k]).z();
+      if (jacobians != nullptr && jacobians[0] != nullptr) {
+        const Eigen::MatrixXd& J = fk_.Jacobian(points_[k]);
+        for (int c = 0; c < n; ++c) jacobians[0][k * static_cast<size_t>(n) + c] = s_ * J(2, c);
+      }
+    }
+    return true;
+  }
+
+ private:
+  mutable FrameKinematics fk_;
+  const std::vector<BodyPoint> points_;
+  const Eigen::Matrix3d R_WR_;
+  const double s_;
+};
+
+class FootContactLoss : public Loss {
+ public:
+  void Bind(const RobotDescription& robot, const KeypointMap&) override {
+    soles_ = SolePoints(robot);
+  }
+  void AddResiduals(const LossContext& ctx, double weight) override {
+    if (weight <= 0.0 || ctx.contacts->rows() == 0) return;
+    if (soles_[0].empty() && soles_[1].empty()) soles_ = SolePoints(*ctx.robot);
+    for (int i = 0; i < ctx.frames(); ++i) {
+      std::vector<BodyPoint> points;
+      for (int side = 0; side < 2; ++side) {
+        if ((*ctx.contacts)(ctx.begin + i, side) > 0.5) {
+          const auto& s = soles_[static_cast<size_t>(side)];
+          points.insert(points.end(), s.begin(), s.end());
+        }
+      }
+      if (points.empty()) continue;
+      ctx.Add(new SoleHeightCost(*ctx.model, std::move(points), ctx.R_WR[static_cast<size_t>(i)],
+                                 std::sqrt(weight)),
+              {ctx.x[static_cast<size_t>(i)]});
+    }
+  }
+
+ private:
+  std::array<std::vector<BodyPoint>, 2> soles_;
+};
+
+}  // namespace
+
+LossInfo FootContactLossInfo() {
+  return {"foot_contact",
+          "robot sole points at z = 0 on the frames where the human foot is in contact (m^2)",
+          curation::ParamDecls(),
+          [](const curation::Params&) { return std::make_unique<FootContactLoss>(); }};
+}
+
+}  // namespace ikeer::retarget

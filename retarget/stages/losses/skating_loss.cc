@@ -1,0 +1,87 @@
+// Loss `skating`: no horizontal sole motion while the human foot is in contact. For every pair
+// of consecutive frames on which the foot is in contact, per sole point
+//   r = (p_xy(t+1) − p_xy(t)) · fps        (m/s, two rows),
+// the skating velocity of metrics.md, squared.
+#include <cmath>
+
+#include "retarget/stages/losses/builtin_losses.h"
+#include "retarget/stages/losses/foot_points.h"
+
+namespace ikeer::retarget {
+namespace {
+
+class SoleSlideCost final : public ceres::CostFunction {
+ public:
+  SoleSlideCost(const RobotModel& model, std::vector<BodyPoint> points,
+                const Eigen::Matrix3d& R_WR0, const Eigen::Matrix3d& R_WR1, double fps,
+                double sqrt_weight)
+      : fk_(model), points_(std::move(points)), R_WR0_(R_WR0), R_WR1_(R_WR1),
+        s_(sqrt_weight * fps) {
+    set_num_residuals(2 * static_cast<int>(points_.size()));
+    mutable_parameter_block_sizes()->push_back(fk_.block_size());
+    mutable_parameter_block_sizes()->push_back(fk_.block_size());
+  }
+
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    const int n = fk_.block_size();
+    const size_t K = points_.size();
+    for (int b = 0; b < 2; ++b) {
+      const double sign = b == 0 ? -1.0 : 1.0;
+      fk_.Update(b == 0 ? R_WR0_ : R_WR1_, x[b]);
+      for (size_t k = 0; k < K; ++k) {
+        const Eigen::Vector3d p = fk_.Position(points_[k]);
+        for (int a = 0; a < 2; ++a) {
+          if (b == 0) residuals[2 * k + a] = 0.0;
+          residuals[2 * k + a] += sign * s_ * p(a);
+        }
+        if (jacobians != nullptr && jacobians[b] != nullptr) {
+          const Eigen::MatrixXd& J = fk_.Jacobian(points_[k]);
+          for (int a = 0; a < 2; ++a) {
+            for (int c = 0; c < n; ++c) jacobians[b][(2 * k + a) * n + c] = sign * s_ * J(a, c);
+          }
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  mutable FrameKinematics fk_;
+  const std::vector<BodyPoint> points_;
+  const Eigen::Matrix3d R_WR0_, R_WR1_;
+  const double s_;
+};
+
+class SkatingLoss : public Loss {
+ public:
+  void AddResiduals(const LossContext& ctx, double weight) override {
+    if (weight <= 0.0 || ctx.contacts->rows() == 0) return;
+    const std::array<std::vector<BodyPoint>, 2> soles = SolePoints(*ctx.robot);
+    for (int i = 0; i + 1 < ctx.frames(); ++i) {
+      std::vector<BodyPoint> points;
+      for (int side = 0; side < 2; ++side) {
+        const int t = ctx.begin + i;
+        if ((*ctx.contacts)(t, side) > 0.5 && (*ctx.contacts)(t + 1, side) > 0.5) {
+          const auto& s = soles[static_cast<size_t>(side)];
+          points.insert(points.end(), s.begin(), s.end());
+        }
+      }
+      if (points.empty()) continue;
+      const size_t u = static_cast<size_t>(i);
+      ctx.Add(new SoleSlideCost(*ctx.model, std::move(points), ctx.R_WR[u], ctx.R_WR[u + 1],
+                                ctx.fps, std::sqrt(weight)),
+              {ctx.x[u], ctx.x[u + 1]});
+    }
+  }
+};
+
+}  // namespace
+
+LossInfo SkatingLossInfo() {
+  return {"skating",
+          "horizontal sole speed on consecutive human contact frames ((m/s)^2)",
+          curation::ParamDecls(),
+          [](const curation::Params&) { return std::make_unique<SkatingLoss>(); }};
+}
+
+}  // namespace ikeer::retarget
