@@ -16,11 +16,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Per-joint speed ‖v[t, j]‖ (m/s) by the code of record's differences (one-sided at the ends).
 Eigen::MatrixXd JointSpeeds(const Eigen::MatrixXd& positions, double fps, const char* who) {
   const Eigen::Index T = positions.rows(), C = positions.cols();
-  Check(fps > 0.0 && std::isfinite(fps), std::string(who) + ": fps must be positive, got " +
-                                             std::to_string(fps));
+  Check(fps > 0.0 && std::isfinite(fps),
+        std::string(who) + ": fps must be positive, got " + std::to_string(fps));
   Check(T >= 2, std::string(who) + ": needs at least 2 frames, got " + std::to_string(T));
-  Check(C > 0 && C % 3 == 0, std::string(who) + ": positions need 3 columns per joint, got " +
-                                 std::to_string(C));
+  Check(C > 0 && C % 3 == 0,
+        std::string(who) + ": positions need 3 columns per joint, got " + std::to_string(C));
   for (Eigen::Index t = 0; t < T; ++t) {
     for (Eigen::Index c = 0; c < C; ++c) {
       if (!std::isfinite(positions(t, c))) {
@@ -39,9 +39,8 @@ Eigen::MatrixXd JointSpeeds(const Eigen::MatrixXd& positions, double fps, const 
     const double dt = 1.0 / fps;
     const double span = (b - a) == 2 ? 2.0 * dt : dt;
     for (Eigen::Index j = 0; j < J; ++j) {
-      const Eigen::Vector3d d = (positions.block<1, 3>(b, 3 * j) - positions.block<1, 3>(a, 3 * j))
-                                    .transpose() /
-                                span;
+      const Eigen::Vector3d d =
+          (positions.block<1, 3>(b, 3 * j) - positions.block<1, 3>(a, 3 * j)).transpose() / span;
       speed(t, j) = d.norm();
     }
   }
@@ -50,9 +49,7 @@ Eigen::MatrixXd JointSpeeds(const Eigen::MatrixXd& positions, double fps, const 
 
 }  // namespace
 
-const char* BeatModeName(BeatMode mode) {
-  return mode == BeatMode::kPaper ? "paper" : "corrected";
-}
+const char* BeatModeName(BeatMode mode) { return mode == BeatMode::kPaper ? "paper" : "corrected"; }
 
 BeatMode ParseBeatMode(const std::string& name) {
   if (name == "paper") return BeatMode::kPaper;
@@ -61,17 +58,16 @@ BeatMode ParseBeatMode(const std::string& name) {
 }
 
 int AlignMaskFrames(double fps) {
-  Check(fps > 0.0 && std::isfinite(fps),
-        "align: fps must be positive, got " + std::to_string(fps));
+  Check(fps > 0.0 && std::isfinite(fps), "align: fps must be positive, got " + std::to_string(fps));
   return static_cast<int>(std::lround(kAlignMaskSeconds * fps));
 }
 
 Eigen::MatrixXd NormalizedJointSpeeds(const Eigen::MatrixXd& positions,
                                       const Eigen::VectorXd& mean_speed, double fps) {
   Eigen::MatrixXd s = JointSpeeds(positions, fps, "align speeds");
-  Check(mean_speed.size() == s.cols(),
-        "align speeds: mean_speed has " + std::to_string(mean_speed.size()) +
-            " values for " + std::to_string(s.cols()) + " joints");
+  Check(mean_speed.size() == s.cols(), "align speeds: mean_speed has " +
+                                           std::to_string(mean_speed.size()) + " values for " +
+                                           std::to_string(s.cols()) + " joints");
   for (Eigen::Index j = 0; j < s.cols(); ++j) {
     Check(mean_speed[j] > 0.0 && std::isfinite(mean_speed[j]),
           "align speeds: mean_speed[" + std::to_string(j) + "] must be positive, got " +
@@ -149,8 +145,8 @@ double BeatConsistency(const std::vector<double>& audio_onsets_s,
 
 AudioWindow AlignAudioWindow(int64_t num_samples, int sample_rate, int frames, double fps,
                              BeatMode mode) {
-  Check(sample_rate > 0, "align audio window: sample rate must be positive, got " +
-                             std::to_string(sample_rate));
+  Check(sample_rate > 0,
+        "align audio window: sample rate must be positive, got " + std::to_string(sample_rate));
   Check(frames >= 0, "align audio window: negative frame count " + std::to_string(frames));
   Check(num_samples >= 0, "align audio window: negative sample count");
   const int M = AlignMaskFrames(fps);
@@ -179,11 +175,10 @@ AlignResult AlignSequence(const Eigen::MatrixXd& positions, const Eigen::VectorX
   r.mode = mode;
   r.frames = static_cast<int>(positions.rows());
   r.weight_frames = std::max(0, r.frames - 2 * AlignMaskFrames(fps));
-  const std::vector<std::vector<double>> beats =
-      MotionBeatTimes(positions, mean_speed, fps, mode);
+  const std::vector<std::vector<double>> beats = MotionBeatTimes(positions, mean_speed, fps, mode);
 
-  r.audio_window = AlignAudioWindow(static_cast<int64_t>(audio.samples.size()),
-                                    audio.sample_rate, r.frames, fps, mode);
+  r.audio_window = AlignAudioWindow(static_cast<int64_t>(audio.samples.size()), audio.sample_rate,
+                                    r.frames, fps, mode);
   io::Audio slice;
   slice.sample_rate = audio.sample_rate;
   slice.samples.assign(audio.samples.begin() + r.audio_window.begin,

@@ -82,19 +82,18 @@ inline constexpr std::array<int, 13> kUpperBodyJoints = {3,  6,  9,  12, 13, 14,
 // BEAT2 `weights/mean_vel_smplxflame_30.npy`: the dataset-mean speed of each SMPL-X joint 0–54
 // (m/s; metrics.md's table), the normaliser of step 1 for human motion.
 inline constexpr std::array<double, 55> kBeat2MeanJointSpeed = {
-    0.08326994, 0.08421235, 0.08482563, 0.08498276, 0.08027432, 0.08032092, 0.08740553,
-    0.04917417, 0.05225527, 0.08831158, 0.04706389, 0.05170335, 0.09609303, 0.0920161,
-    0.09240643, 0.1032715,  0.1050297,  0.1037482,  0.1570949,  0.1602564,  0.2508906,
-    0.2696023,  0.1032418,  0.1085417,  0.1087006,  0.3371918,  0.3695436,  0.3697034,
-    0.3434887,  0.367981,   0.3615236,  0.3250547,  0.3356458,  0.3327279,  0.3341522,
-    0.3540113,  0.3468554,  0.2835751,  0.3058172,  0.3302559,  0.365297,   0.4015715,
-    0.4022614,  0.3720074,  0.3968564,  0.3899646,  0.3511343,  0.3644963,  0.3608434,
-    0.3613712,  0.3821715,  0.3749941,  0.3056682,  0.3308732,  0.3576867};
+    0.08326994, 0.08421235, 0.08482563, 0.08498276, 0.08027432, 0.08032092, 0.08740553, 0.04917417,
+    0.05225527, 0.08831158, 0.04706389, 0.05170335, 0.09609303, 0.0920161,  0.09240643, 0.1032715,
+    0.1050297,  0.1037482,  0.1570949,  0.1602564,  0.2508906,  0.2696023,  0.1032418,  0.1085417,
+    0.1087006,  0.3371918,  0.3695436,  0.3697034,  0.3434887,  0.367981,   0.3615236,  0.3250547,
+    0.3356458,  0.3327279,  0.3341522,  0.3540113,  0.3468554,  0.2835751,  0.3058172,  0.3302559,
+    0.365297,   0.4015715,  0.4022614,  0.3720074,  0.3968564,  0.3899646,  0.3511343,  0.3644963,
+    0.3608434,  0.3613712,  0.3821715,  0.3749941,  0.3056682,  0.3308732,  0.3576867};
 
-inline constexpr double kAlignMaskSeconds = 2.0;     // trimmed at both ends (60 frames at 30 fps)
-inline constexpr int kBeatOrder = 7;                 // ± frames of the strict-minimum test
-inline constexpr double kBeatSpeedThreshold = 0.3;   // on the normalised speed
-inline constexpr double kBeatSigma = 0.3;            // s, the Gaussian's width in the score
+inline constexpr double kAlignMaskSeconds = 2.0;    // trimmed at both ends (60 frames at 30 fps)
+inline constexpr int kBeatOrder = 7;                // ± frames of the strict-minimum test
+inline constexpr double kBeatSpeedThreshold = 0.3;  // on the normalised speed
+inline constexpr double kBeatSigma = 0.3;           // s, the Gaussian's width in the score
 
 enum class BeatMode {
   kPaper,      // the code of record, quirks included (threshold index, audio window)
@@ -151,13 +150,13 @@ AudioWindow AlignAudioWindow(int64_t num_samples, int sample_rate, int frames, d
 // One sequence's score and what went into it (for reports).
 struct AlignResult {
   BeatMode mode = BeatMode::kPaper;
-  double bc = 0.0;                   // BC_seq; NaN when the audio window has no onsets
-  int frames = 0;                    // T
-  int weight_frames = 0;             // T − 2M: the corpus weight (0 when T <= 2M)
-  AudioWindow audio_window;          // samples of the analysed audio
-  int num_audio_onsets = 0;          // |A|
-  std::vector<double> joint_bc;      // BC_j per scored joint, in input order
-  std::vector<int> joint_beats;      // |B_j|
+  double bc = 0.0;               // BC_seq; NaN when the audio window has no onsets
+  int frames = 0;                // T
+  int weight_frames = 0;         // T − 2M: the corpus weight (0 when T <= 2M)
+  AudioWindow audio_window;      // samples of the analysed audio
+  int num_audio_onsets = 0;      // |A|
+  std::vector<double> joint_bc;  // BC_j per scored joint, in input order
+  std::vector<int> joint_beats;  // |B_j|
 };
 
 // The whole recipe for any motion: beats from `positions` / `mean_speed` (as MotionBeatTimes;

@@ -26,9 +26,8 @@ void CheckPoints(const std::vector<Eigen::Vector3d>& robot,
 
 // A (T, 3P) point trajectory: the column count and finiteness.
 void CheckTrajectory(const Eigen::MatrixXd& p, const char* who) {
-  Check(p.cols() > 0 && p.cols() % 3 == 0, std::string(who) +
-                                               ": points need 3 columns each, got " +
-                                               std::to_string(p.cols()));
+  Check(p.cols() > 0 && p.cols() % 3 == 0,
+        std::string(who) + ": points need 3 columns each, got " + std::to_string(p.cols()));
   for (Eigen::Index t = 0; t < p.rows(); ++t) {
     for (Eigen::Index c = 0; c < p.cols(); ++c) {
       if (!std::isfinite(p(t, c))) {
@@ -77,8 +76,7 @@ JointViolation JointLimitViolation(const Eigen::MatrixXd& q, const Eigen::Vector
   const Eigen::Index N = q.cols();
   Check(lower.size() == N && upper.size() == N,
         "joint violation: q has " + std::to_string(N) + " joints, limits " +
-            std::to_string(lower.size()) + " lower / " + std::to_string(upper.size()) +
-            " upper");
+            std::to_string(lower.size()) + " lower / " + std::to_string(upper.size()) + " upper");
   Check(range_scale > 0.0 && std::isfinite(range_scale),
         "joint violation: range_scale must be positive, got " + std::to_string(range_scale));
   for (Eigen::Index i = 0; i < N; ++i) {
@@ -98,8 +96,7 @@ JointViolation JointLimitViolation(const Eigen::MatrixXd& q, const Eigen::Vector
         throw Error("joint violation: q not finite at frame " + std::to_string(t) + ", joint " +
                     std::to_string(i));
       }
-      const double beyond =
-          std::max({0.0, range_scale * lower[i] - v, v - range_scale * upper[i]});
+      const double beyond = std::max({0.0, range_scale * lower[i] - v, v - range_scale * upper[i]});
       if (beyond > 0.0) {
         frame_violates = true;
         sum += beyond;
@@ -130,9 +127,9 @@ double FootContactDistance(const Eigen::MatrixXd& p_W_points, const std::vector<
             std::to_string(human_contacts.rows()) + " of human contacts");
   for (Eigen::Index p = 0; p < P; ++p) {
     const int c = point_contact[static_cast<size_t>(p)];
-    Check(c >= 0 && c < human_contacts.cols(),
-          "foot contact distance: point " + std::to_string(p) + " names contact column " +
-              std::to_string(c) + " of " + std::to_string(human_contacts.cols()));
+    Check(c >= 0 && c < human_contacts.cols(), "foot contact distance: point " + std::to_string(p) +
+                                                   " names contact column " + std::to_string(c) +
+                                                   " of " + std::to_string(human_contacts.cols()));
   }
   double sum = 0.0;
   int64_t count = 0;
@@ -159,9 +156,8 @@ double SkatingVelocity(const Eigen::MatrixXd& p_W_points, double fps, double gro
   for (Eigen::Index t = 0; t + 1 < p_W_points.rows(); ++t) {
     for (Eigen::Index p = 0; p < P; ++p) {
       if (std::abs(p_W_points(t, 3 * p + 2) - ground_z) < height_threshold_m) {
-        const Eigen::Vector2d d = (p_W_points.block<1, 2>(t + 1, 3 * p) -
-                                   p_W_points.block<1, 2>(t, 3 * p))
-                                      .transpose();
+        const Eigen::Vector2d d =
+            (p_W_points.block<1, 2>(t + 1, 3 * p) - p_W_points.block<1, 2>(t, 3 * p)).transpose();
         sum += d.norm() * fps;
         ++count;
       }

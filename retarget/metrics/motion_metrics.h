@@ -64,7 +64,7 @@ struct JointViolation {
   double mean_violating_rad = 0.0;  // mean v over the entries with v > 0 (0 when none)
   double frame_fraction = 0.0;      // frames with any v > 0, over T
   int violating_frames = 0;
-  int worst_joint = -1;             // column of max_rad; −1 when nothing is violated
+  int worst_joint = -1;  // column of max_rad; −1 when nothing is violated
 };
 
 // q (T, N) rad; lower, upper: N values with lower <= upper. T = 0 gives all zeros. Throws

@@ -246,9 +246,7 @@ TEST(EnergyNccJetTest, DerivativesMatchFiniteDifferences) {
   Eigen::VectorXd ea(T);
   for (int t = 0; t < T; ++t) ea[t] = std::sin(0.2 * t) + 0.1 * t / T;
 
-  const auto loss = [&](const Eigen::MatrixXd& mm) {
-    return 1.0 - Ncc(MotionEnergy(mm, fps), ea);
-  };
+  const auto loss = [&](const Eigen::MatrixXd& mm) { return 1.0 - Ncc(MotionEnergy(mm, fps), ea); };
   for (const auto& [row, col] : std::vector<std::pair<int, int>>{{0, 0}, {17, 1}, {59, 2}}) {
     Eigen::Matrix<Jet, Eigen::Dynamic, Eigen::Dynamic> mj = m.cast<Jet>();
     mj(row, col).v[0] = 1.0;
