@@ -13,6 +13,7 @@ stages:
   - stage: load
   - stage: human_fk
   - stage: ik_init
+  - stage: retarget_metrics
 output:
   dir: /data/ikeer/beat2_g1
   shard_max_mb: 512

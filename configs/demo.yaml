@@ -11,6 +11,7 @@ stages:
   - stage: load
   - stage: human_fk
   - stage: ik_init
+  - stage: retarget_metrics
 output:
   dir: ../demo_out/run
   shard_max_mb: 64

@@ -3,6 +3,8 @@
 #include "curation/stages/load_stage.h"
 #include "retarget/stages/human_fk_stage.h"
 #include "retarget/stages/ik_init_stage.h"
+#include "retarget/stages/ikeer_refine_stage.h"
+#include "retarget/stages/retarget_metrics_stage.h"
 
 namespace ikeer::curation {
 
@@ -10,6 +12,8 @@ void RegisterBuiltinStages(StageRegistry* registry) {
   registry->Register(LoadStageInfo());
   registry->Register(retarget::HumanFkStageInfo());
   registry->Register(retarget::IkInitStageInfo());
+  registry->Register(retarget::IkeerRefineStageInfo());
+  registry->Register(retarget::RetargetMetricsStageInfo());
 }
 
 }  // namespace ikeer::curation

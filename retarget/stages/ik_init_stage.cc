@@ -11,6 +11,7 @@
 #include "retarget/human_scaling.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/stages/keypoint_map_path.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 
@@ -23,28 +24,7 @@ using curation::Params;
 using curation::Sequence;
 using curation::StageResult;
 
-constexpr char kDefaultMap[] = "keypoint_maps/g1_smplx.yaml";
 constexpr char kStageName[] = "ik_init";
-
-// The keypoint map file: absolute as given; else relative to the job's config folder; for the
-// default value also the configs folder the robot description lives in.
-fs::path ResolveMapPath(const Params& p, const curation::JobResources& r) {
-  const fs::path given = p.GetString("keypoint_map");
-  if (given.is_absolute()) return given;
-  std::vector<fs::path> tried;
-  if (!r.config_dir.empty()) tried.push_back(fs::path(r.config_dir) / given);
-  if (!p.IsSet("keypoint_map") && r.robot) {
-    // <configs>/robots/<robot>/robot.yaml -> <configs>
-    tried.push_back(r.robot->yaml_path.parent_path().parent_path().parent_path() / given);
-  }
-  if (tried.empty()) tried.push_back(given);
-  for (const fs::path& candidate : tried) {
-    if (fs::exists(candidate)) return candidate;
-  }
-  std::string list;
-  for (const fs::path& t : tried) list += (list.empty() ? "" : ", ") + t.string();
-  throw Error("ik_init: keypoint_map '" + given.string() + "' not found (tried " + list + ")");
-}
 
 std::vector<IkTask> TasksFromMap(const KeypointMap& map, const Params& p) {
   const std::vector<KeypointWeights> w = map.Weights(kStageName);
@@ -78,7 +58,7 @@ class IkInitStage : public curation::Stage {
  public:
   IkInitStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
-        map_(KeypointMap::Load(ResolveMapPath(p, r), *robot_)),
+        map_(KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_)),
         solver_(robot_->model, TasksFromMap(map_, p), OptionsFromParams(p)),
         q_start_(Eigen::VectorXd::Zero(robot_->model.num_q())) {
     contact_options_.max_step_m = p.GetDouble("contact_max_step_m");
@@ -164,7 +144,7 @@ class IkInitStage : public curation::Stage {
 
 curation::StageInfo IkInitStageInfo() {
   curation::ParamDecls d;
-  d.String("keypoint_map", kDefaultMap,
+  d.String("keypoint_map", kDefaultKeypointMap,
            "keypoint map YAML, relative to the job's config folder (default: the shipped G1 map)")
       .Int("max_iterations", 10, 1, 1000, "Ceres iterations per warm-started frame")
       .Int("cold_start_iterations", 60, 1, 10000, "Ceres iterations for the first frame")

@@ -1,0 +1,201 @@
+#include "retarget/stages/retarget_metrics_stage.h"
+
+#include <cmath>
+#include <limits>
+
+#include "retarget/ground_contact.h"
+#include "retarget/human_scaling.h"
+#include "retarget/keypoint_map.h"
+#include "retarget/metrics/align_bc.h"
+#include "retarget/metrics/energy_ncc.h"
+#include "retarget/metrics/motion_metrics.h"
+#include "retarget/retarget_targets.h"
+#include "retarget/robot_description.h"
+#include "retarget/robot_kinematics.h"
+#include "retarget/stages/keypoint_map_path.h"
+
+namespace ikeer::retarget {
+namespace {
+
+using curation::Metrics;
+using curation::Params;
+using curation::Sequence;
+using curation::StageResult;
+
+constexpr char kStageName[] = "retarget_metrics";
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// PHUMA's 12 keypoints (metrics.md), by keypoint-map name.
+const char* const kMpjpeKeypoints[] = {"left_hip",      "right_hip",      "left_knee",
+                                       "right_knee",    "left_ankle",     "right_ankle",
+                                       "left_shoulder", "right_shoulder", "left_elbow",
+                                       "right_elbow",   "left_wrist",     "right_wrist"};
+
+// Robot links standing for the upper-body joints U of the Align metric, with the SMPL-X joint
+// whose BEAT2 mean speed normalises them and the limb chain whose scale applies ("" = root).
+struct UpperLink {
+  const char* link;
+  int human_joint;
+  const char* chain;
+};
+const UpperLink kUpperLinks[] = {
+    {"torso_link", 9, ""},
+    {"left_shoulder_yaw_link", 16, "left_arm"},
+    {"right_shoulder_yaw_link", 17, "right_arm"},
+    {"left_elbow_link", 18, "left_arm"},
+    {"right_elbow_link", 19, "right_arm"},
+    {"left_wrist_yaw_link", 20, "left_arm"},
+    {"right_wrist_yaw_link", 21, "right_arm"},
+};
+const int kHumanUpper[] = {9, 16, 17, 18, 19, 20, 21};
+const char* const kJerkLinks[] = {"left_wrist_yaw_link", "right_wrist_yaw_link",
+                                  "left_ankle_roll_link", "right_ankle_roll_link"};
+
+class RetargetMetricsStage : public curation::Stage {
+ public:
+  RetargetMetricsStage(const Params& p, const curation::JobResources& r)
+      : robot_(r.robot.get()),
+        mode_(ParseBeatMode(p.GetString("align_mode"))),
+        skating_threshold_(p.GetDouble("skating_height_m")) {
+    if (robot_ == nullptr) throw Error(std::string(kStageName) + ": the job has no robot");
+    map_ = std::make_unique<KeypointMap>(
+        KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_));
+    const RobotModel& model = robot_->model;
+    for (const char* name : kMpjpeKeypoints) mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
+    for (const UpperLink& u : kUpperLinks) upper_frames_.push_back(model.FrameIndex(u.link));
+    for (const char* link : kJerkLinks) jerk_frames_.push_back(model.FrameIndex(link));
+    for (size_t f = 0; f < robot_->feet.size() && f < 2; ++f) {
+      foot_points_.push_back(robot_->feet[f].toe);
+      foot_points_.push_back(robot_->feet[f].heel);
+      foot_side_.push_back(static_cast<int>(f));
+      foot_side_.push_back(static_cast<int>(f));
+    }
+  }
+
+  StageResult Process(Sequence& seq) override {
+    if (!seq.human) return StageResult::Fail("no_human", "retarget_metrics needs human_fk");
+    if (seq.robot.empty()) {
+      return StageResult::Fail("no_robot", "retarget_metrics needs a retargeting stage first");
+    }
+    const HumanKeypoints& human = *seq.human;
+    const RobotTrajectory& traj = seq.robot;
+    const RobotModel& model = robot_->model;
+    const int T = traj.frames();
+    const double fps = traj.fps;
+
+    // Targets exactly as the retargeting stages build them.
+    const HumanScaling scaling = ComputeHumanScaling(*map_, human.skeleton());
+    const FootContacts contacts = DetectFootContacts(human);
+    const RetargetTargets targets = ComputeRetargetTargets(*map_, scaling, human, contacts);
+
+    std::vector<Eigen::Vector3d> p_robot, p_target;
+    p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
+    p_target.reserve(p_robot.capacity());
+    Eigen::MatrixXd feet(T, 3 * foot_points_.size());
+    Eigen::MatrixXd effectors(T, 3 * jerk_frames_.size());
+    Eigen::MatrixXd upper_world(T, 3 * upper_frames_.size());
+    Eigen::MatrixXd upper_rel(T, 3 * upper_frames_.size());
+    RobotData<double> data(model);
+    for (int t = 0; t < T; ++t) {
+      const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
+      const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
+      const Eigen::VectorXd q = traj.q.row(t).transpose();
+      ForwardKinematics(model, p_WR, R_WR, q, &data);
+      for (int k : mpjpe_keypoints_) {
+        const Keypoint& kp = map_->keypoint(k);
+        p_robot.push_back(data.X_WB[kp.body] * kp.p_BP);
+        p_target.push_back(targets.position(t, k));
+      }
+      for (size_t i = 0; i < foot_points_.size(); ++i) {
+        feet.block<1, 3>(t, 3 * i) = data.p_WP[foot_points_[i]].transpose();
+      }
+      for (size_t i = 0; i < jerk_frames_.size(); ++i) {
+        effectors.block<1, 3>(t, 3 * i) = FramePose(model, data, jerk_frames_[i]).p.transpose();
+      }
+      for (size_t i = 0; i < upper_frames_.size(); ++i) {
+        const Eigen::Vector3d p = FramePose(model, data, upper_frames_[i]).p;
+        upper_world.block<1, 3>(t, 3 * i) = p.transpose();
+        upper_rel.block<1, 3>(t, 3 * i) = (p - p_WR).transpose();
+      }
+    }
+
+    Metrics m;
+    m["g_mpjpe_m"] = GlobalMpjpe(p_robot, p_target);
+    Eigen::VectorXd lower(model.num_q()), upper(model.num_q());
+    for (int j = 0; j < model.num_q(); ++j) {
+      lower(j) = model.joint(j).lower;
+      upper(j) = model.joint(j).upper;
+    }
+    const JointViolation v = JointLimitViolation(traj.q, lower, upper);
+    m["joint_violation_max_rad"] = v.max_rad;
+    m["joint_violation_mean_rad"] = v.mean_rad;
+    m["joint_violation_frames"] = v.frame_fraction;
+    const Eigen::MatrixXd& human_contacts =
+        traj.contacts.rows() == T ? traj.contacts : contacts.contacts;
+    m["foot_contact_m"] = FootContactDistance(feet, foot_side_, human_contacts, 0.0);
+    m["skating_mps"] = SkatingVelocity(feet, fps, 0.0, skating_threshold_);
+    m["jerk_mps3"] = Jerk(effectors, fps);
+
+    if (seq.has_audio && seq.audio_energy.size() == T) {
+      Eigen::MatrixXd human_upper(T, 3 * std::size(kHumanUpper));
+      Eigen::MatrixXd human_upper_rel(T, 3 * std::size(kHumanUpper));
+      Eigen::VectorXd human_speed(std::size(kHumanUpper));
+      for (int t = 0; t < T; ++t) {
+        for (size_t i = 0; i < std::size(kHumanUpper); ++i) {
+          const Eigen::Vector3d p = human.position(t, kHumanUpper[i]);
+          human_upper.block<1, 3>(t, 3 * i) = p.transpose();
+          human_upper_rel.block<1, 3>(t, 3 * i) = (p - human.position(t, 0)).transpose();
+        }
+      }
+      for (size_t i = 0; i < std::size(kHumanUpper); ++i) {
+        human_speed(i) = kBeat2MeanJointSpeed[kHumanUpper[i]];
+      }
+      // The same 7 joints as the robot links: the like-for-like comparison.
+      m["align_human_links"] = AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
+      m["ncc_robot"] = EnergyNcc(upper_world, fps, seq.audio_energy);
+      m["ncc_human"] = EnergyNcc(human_upper, fps, seq.audio_energy);
+      m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;
+      Eigen::VectorXd mean_speed(upper_frames_.size());
+      for (size_t i = 0; i < std::size(kUpperLinks); ++i) {
+        double scale = scaling.root_scale;
+        for (const auto& c : scaling.chains) {
+          if (c.name == kUpperLinks[i].chain) scale = c.scale;
+        }
+        mean_speed(i) = kBeat2MeanJointSpeed[kUpperLinks[i].human_joint] * scale;
+      }
+      m["align_robot"] = AlignSequence(upper_rel, mean_speed, fps, seq.audio, mode_).bc;
+    } else {
+      m["ncc_robot"] = m["ncc_human"] = m["align_human"] = m["align_robot"] = kNaN;
+      m["align_human_links"] = kNaN;
+    }
+    return StageResult::Keep(std::move(m));
+  }
+
+ private:
+  const RobotDescription* robot_;
+  const BeatMode mode_;
+  const double skating_threshold_;
+  std::unique_ptr<KeypointMap> map_;
+  std::vector<int> mpjpe_keypoints_, upper_frames_, jerk_frames_, foot_points_, foot_side_;
+};
+
+}  // namespace
+
+curation::StageInfo RetargetMetricsStageInfo() {
+  curation::ParamDecls d;
+  d.String("keypoint_map", kDefaultKeypointMap,
+           "keypoint map YAML (targets for G_MPJPE), relative to the job's config folder")
+      .String("align_mode", "paper", "Align/BC: the code of record's quirk, or corrected",
+              {"paper", "corrected"})
+      .Double("skating_height_m", 0.0025, 1e-5, 0.1,
+              "a foot point is on the ground below this height (PHUMA: 2.5 mm)");
+  return {kStageName,
+          "measure retargeting quality (G_MPJPE, limits, contact, skating, jerk, NCC, Align)",
+          std::move(d),
+          [](const Params& p, const curation::JobResources& r) {
+            return std::make_unique<RetargetMetricsStage>(p, r);
+          },
+          {"human_fk"}};
+}
+
+}  // namespace ikeer::retarget

@@ -1,0 +1,116 @@
+// The `retarget_metrics` stage on a demo sequence retargeted by ik_init, then on trajectories
+// changed in known ways: each metric must move exactly as its definition says.
+#include "retarget/stages/retarget_metrics_stage.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "common/run_fixture.h"
+#include "curation/stages/builtin_stages.h"
+#include "io/beat2_corpus.h"
+#include "retarget/robot_description.h"
+
+namespace ikeer::retarget {
+namespace {
+
+namespace fs = std::filesystem;
+using curation::Decision;
+using curation::Params;
+using curation::Sequence;
+
+class RetargetMetricsStageTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    curation::RegisterBuiltinStages(&registry_);
+    resources_.config_dir = (testing::SourceDir() / "configs").string();
+    resources_.robot = std::make_shared<RobotDescription>(LoadRobotDescription(
+        testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
+    // A clean demo sequence (the generator's truth says which are clean).
+    const fs::path corpus = testing::DemoCorpus(4, 8, 21);
+    io::Beat2Corpus c = io::Beat2Corpus::Open(corpus.string());
+    const auto defects = nlohmann::json::parse(testing::ReadTextFile(corpus / "defects.json"));
+    for (const auto& d : defects["sequences"]) {
+      if (d.value("defect", "clean") != "clean") continue;
+      for (const auto& ref : c.sequences()) {
+        if (ref.id == d["id"]) seq_.ref = ref;
+      }
+      break;
+    }
+    ASSERT_FALSE(seq_.ref.id.empty());
+    for (const char* name : {"load", "human_fk", "ik_init"}) {
+      auto stage = Make(name);
+      ASSERT_EQ(stage->Process(seq_).decision, Decision::kKeep) << name;
+    }
+  }
+
+  std::unique_ptr<curation::Stage> Make(const std::string& name) {
+    const curation::StageInfo* info = registry_.Find(name);
+    return info->create(curation::DefaultParams(info->params), resources_);
+  }
+
+  curation::Metrics Measure(Sequence seq) {
+    curation::StageResult r = Make("retarget_metrics")->Process(seq);
+    EXPECT_EQ(r.decision, Decision::kKeep) << r.details;
+    return r.metrics;
+  }
+
+  curation::StageRegistry registry_;
+  curation::JobResources resources_;
+  Sequence seq_;
+};
+
+TEST_F(RetargetMetricsStageTest, IkInitOutputIsWithinLimitsOnTheGroundAndTracking) {
+  const curation::Metrics m = Measure(seq_);
+  EXPECT_EQ(m.at("joint_violation_max_rad"), 0.0);
+  EXPECT_EQ(m.at("joint_violation_frames"), 0.0);
+  EXPECT_GT(m.at("g_mpjpe_m"), 0.0);
+  EXPECT_LT(m.at("g_mpjpe_m"), 0.06);      // a few cm: structural G1/SMPL-X differences
+  EXPECT_LT(m.at("foot_contact_m"), 0.01);  // soles placed on z = 0 while the human stands
+  EXPECT_TRUE(std::isfinite(m.at("skating_mps")));
+  EXPECT_LT(m.at("skating_mps"), 0.05);
+  EXPECT_GT(m.at("jerk_mps3"), 0.0);
+  // The demo's gestures follow its speech: the human's energy correlates with the audio, and
+  // the retargeted motion keeps most of it.
+  EXPECT_GT(m.at("ncc_human"), 0.1);
+  EXPECT_GT(m.at("ncc_robot"), 0.1);
+  for (const char* k : {"align_human", "align_robot", "align_human_links"}) {
+    EXPECT_GE(m.at(k), 0.0) << k;
+    EXPECT_LE(m.at(k), 1.0) << k;
+  }
+}
+
+TEST_F(RetargetMetricsStageTest, JointViolationIsTheAmountBeyondTheUrdfLimit) {
+  Sequence s = seq_;
+  const auto& knee = resources_.robot->model.joint(3);  // left_knee_joint
+  s.robot.q(10, 3) = knee.upper + 0.1;
+  s.robot.q(20, 3) = knee.lower - 0.05;
+  const curation::Metrics m = Measure(s);
+  EXPECT_NEAR(m.at("joint_violation_max_rad"), 0.1, 1e-12);
+  EXPECT_NEAR(m.at("joint_violation_frames"), 2.0 / s.frames(), 1e-12);
+}
+
+TEST_F(RetargetMetricsStageTest, LiftedRobotNeverTouchesSoSkatingIsNaNNotZero) {
+  Sequence s = seq_;
+  s.robot.p_WR.col(2).array() += 0.5;
+  const curation::Metrics m = Measure(s);
+  EXPECT_TRUE(std::isnan(m.at("skating_mps")));
+  EXPECT_GT(m.at("foot_contact_m"), 0.45);  // ~0.5 m above the ground while the human stands
+}
+
+TEST_F(RetargetMetricsStageTest, SlidingTheWholeRobotShowsAsSkatingAtThatSpeed) {
+  Sequence a = seq_, b = seq_;
+  const double v = 0.2;  // m/s along X
+  for (int t = 0; t < b.frames(); ++t) b.robot.p_WR(t, 0) += v * t / b.fps();
+  const double base = Measure(a).at("skating_mps");
+  const double slid = Measure(b).at("skating_mps");
+  // Rigidly translating every frame adds v to each foot point's horizontal velocity.
+  EXPECT_NEAR(slid, v, base + 0.02);
+  EXPECT_GT(slid, base + 0.15);
+}
+
+}  // namespace
+}  // namespace ikeer::retarget
