@@ -232,7 +232,7 @@ std::vector<std::string> ReadPluginList(const std::string& file,
 }
 
 JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
-                        const StageRegistry& registry) {
+                        const StageRegistry& registry, const retarget::LossRegistry* losses) {
   JobConfig job;
   job.file = fs::absolute(file).lexically_normal().string();
   job.base_dir = fs::path(job.file).parent_path().string();
@@ -343,7 +343,7 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
           sc.needs = {written.back().id};
         }
         sc.params = ResolveParams(info->params, e["params"], label + ".params", &d);
-        if (info->validate) info->validate(sc.params, label + ".params", &d);
+        if (info->validate) info->validate(sc.params, label + ".params", losses, &d);
         written.push_back(std::move(sc));
       }
     }

@@ -84,9 +84,12 @@ struct JobConfig {
 };
 
 // Parses `file` with `overrides` ("key.path=value") applied, resolving stages against
-// `registry` (plug-ins must already be loaded: see LoadJobPlugins). Throws ConfigError.
+// `registry` (plug-ins must already be loaded: see LoadJobPlugins). `losses` is handed to the
+// stages' validate hooks (refinement losses; null: those hooks use the built-ins). Throws
+// ConfigError.
 JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
-                        const StageRegistry& registry);
+                        const StageRegistry& registry,
+                        const retarget::LossRegistry* losses = nullptr);
 
 // Reads only the `plugins:` list (with overrides) so they can be loaded before validation.
 std::vector<std::string> ReadPluginList(const std::string& file,

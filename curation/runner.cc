@@ -27,6 +27,7 @@
 #include "io/hash.h"
 #include "retarget/robot_description.h"
 #include "retarget/smplx_body_model.h"
+#include "retarget/stages/losses/builtin_losses.h"
 
 namespace ikeer::curation {
 namespace fs = std::filesystem;
@@ -178,11 +179,12 @@ json StageTrace(const Sequence& seq) {
 }  // namespace
 
 void LoadJobPlugins(const std::string& config_file, const std::vector<std::string>& overrides,
-                    StageRegistry* registry) {
+                    StageRegistry* registry, retarget::LossRegistry* losses) {
   const std::vector<std::string> plugins = ReadPluginList(config_file, overrides);
   if (plugins.empty()) return;
   PluginContext context;
   context.stages = registry;
+  context.losses = losses;
   try {
     LoadPlugins(plugins, "", &context);
   } catch (const Error& e) {
@@ -192,8 +194,12 @@ void LoadJobPlugins(const std::string& config_file, const std::vector<std::strin
 
 RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   const auto t_start = std::chrono::steady_clock::now();
-  LoadJobPlugins(options.config_file, options.overrides, registry);
-  const JobConfig job = LoadJobConfig(options.config_file, options.overrides, *registry);
+  // The refinement losses: the built-ins plus the plug-ins'; read-only once the job is loaded.
+  auto losses = std::make_shared<retarget::LossRegistry>();
+  retarget::RegisterBuiltinLosses(losses.get());
+  LoadJobPlugins(options.config_file, options.overrides, registry, losses.get());
+  const JobConfig job =
+      LoadJobConfig(options.config_file, options.overrides, *registry, losses.get());
 
   // ---- where and which part ------------------------------------------------------------
   std::string out = options.out_dir.empty() ? job.output.dir
@@ -211,6 +217,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
 
   // ---- shared, read-only resources -------------------------------------------------------
   JobResources resources;
+  resources.losses = losses;
   resources.config_dir = job.base_dir;
   resources.output_dir = out;
   resources.cache_dir = (fs::path(out) / "cache").string();

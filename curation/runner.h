@@ -52,8 +52,9 @@ struct RunSummary {
 // configuration problems (before any work is done), Error for others.
 RunSummary RunJob(const RunOptions& options, StageRegistry* registry);
 
-// Loads the `plugins:` of a job file into `registry` (also used by `ikeer stages CONFIG`).
+// Loads the `plugins:` of a job file into `registry` and `losses` (may be null: then a plug-in
+// sees PluginContext::losses == null) (also used by `ikeer stages CONFIG`).
 void LoadJobPlugins(const std::string& config_file, const std::vector<std::string>& overrides,
-                    StageRegistry* registry);
+                    StageRegistry* registry, retarget::LossRegistry* losses = nullptr);
 
 }  // namespace ikeer::curation

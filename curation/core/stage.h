@@ -39,6 +39,10 @@
 #include "curation/core/params.h"
 #include "curation/core/sequence.h"
 
+namespace ikeer::retarget {
+class LossRegistry;
+}
+
 namespace ikeer::curation {
 
 struct StageResult {
@@ -78,7 +82,9 @@ struct StageInfo {
   // entries of a list-of-mappings parameter). Called by the job-config loader right after the
   // parameters are resolved, before any work starts; problems go to `diagnostics` with their
   // key path (and line when known).
-  std::function<void(const Params& params, const std::string& where, Diagnostics* diagnostics)>
+  // `losses`: the job's loss registry (built-ins and plug-ins; may be null in unit tests).
+  std::function<void(const Params& params, const std::string& where,
+                     const retarget::LossRegistry* losses, Diagnostics* diagnostics)>
       validate = {};
 };
 

@@ -1,10 +1,11 @@
-// `ikeer stages [CONFIG]`: every registered stage with its declared parameters (with a job
-// file, its plug-ins' stages too).
+// `ikeer stages [CONFIG]`: every registered stage and refinement loss with its declared
+// parameters (with a job file, its plug-ins' stages and losses too).
 #include <iostream>
 
 #include "curation/core/diagnostics.h"
 #include "curation/runner.h"
 #include "curation/stages/builtin_stages.h"
+#include "retarget/stages/losses/builtin_losses.h"
 #include "tools/ikeer/command.h"
 
 namespace {
@@ -17,14 +18,25 @@ cli::Action Setup(CLI::App* sub) {
   return [config]() -> int {
     curation::StageRegistry registry;
     curation::RegisterBuiltinStages(&registry);
+    retarget::LossRegistry losses;
+    retarget::RegisterBuiltinLosses(&losses);
     if (!config->empty()) {
       try {
-        curation::LoadJobPlugins(*config, {}, &registry);
+        curation::LoadJobPlugins(*config, {}, &registry, &losses);
       } catch (const curation::ConfigError& e) {
         std::cerr << "ikeer stages: " << e.what() << "\n";
         return cli::kExitConfigError;
       }
     }
+    auto print_params = [](const curation::ParamDecls& decls) {
+      for (const curation::ParamSpec& p : decls.specs()) {
+        std::cout << "  " << p.name << " (" << curation::ParamTypeName(p.type)
+                  << ", default " << curation::FormatParamValue(p.default_value);
+        const std::string range = curation::FormatParamRange(p);
+        if (!range.empty()) std::cout << ", " << range;
+        std::cout << "): " << p.doc << "\n";
+      }
+    };
     for (const curation::StageInfo* info : registry.All()) {
       std::cout << info->name << ": " << info->doc << "\n";
       if (!info->default_needs.empty()) {
@@ -32,13 +44,14 @@ cli::Action Setup(CLI::App* sub) {
         for (const auto& n : info->default_needs) std::cout << " " << n;
         std::cout << "\n";
       }
-      for (const curation::ParamSpec& p : info->params.specs()) {
-        std::cout << "  " << p.name << " (" << curation::ParamTypeName(p.type)
-                  << ", default " << curation::FormatParamValue(p.default_value);
-        const std::string range = curation::FormatParamRange(p);
-        if (!range.empty()) std::cout << ", " << range;
-        std::cout << "): " << p.doc << "\n";
-      }
+      print_params(info->params);
+      std::cout << "\n";
+    }
+    // The losses ikeer_refine's `losses:` entries can name.
+    std::cout << "losses (for ikeer_refine):\n\n";
+    for (const retarget::LossInfo* info : losses.All()) {
+      std::cout << "loss " << info->name << ": " << info->doc << "\n";
+      print_params(info->params);
       std::cout << "\n";
     }
     return cli::kExitOk;

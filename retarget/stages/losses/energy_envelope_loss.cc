@@ -18,8 +18,15 @@ class EnergyCost final : public ceres::CostFunction {
   EnergyCost(const RobotModel& model, const std::vector<BodyPoint>& points,
              const Eigen::Matrix3d& R_WR0, const Eigen::Matrix3d& R_WR1, double fps, double mu,
              double sigma, double z_a, double sqrt_weight)
-      : fk_(model), points_(points), R_WR0_(R_WR0), R_WR1_(R_WR1), half_fps_(0.5 * fps),
-        mu_(mu), sigma_(sigma), z_a_(z_a), s_(sqrt_weight),
+      : fk_(model),
+        points_(points),
+        R_WR0_(R_WR0),
+        R_WR1_(R_WR1),
+        half_fps_(0.5 * fps),
+        mu_(mu),
+        sigma_(sigma),
+        z_a_(z_a),
+        s_(sqrt_weight),
         J_(2, std::vector<Eigen::MatrixXd>(points.size())) {
     set_num_residuals(1);
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
@@ -51,8 +58,8 @@ class EnergyCost final : public ceres::CostFunction {
       if (e == 0.0) continue;
       const double c = (b == 0 ? -1.0 : 1.0) * s_ / sigma_ * half_fps_ / e;
       for (size_t k = 0; k < K; ++k) {
-        row += c * v_.segment<3>(3 * static_cast<int>(k)).transpose() *
-               J_[static_cast<size_t>(b)][k];
+        row +=
+            c * v_.segment<3>(3 * static_cast<int>(k)).transpose() * J_[static_cast<size_t>(b)][k];
       }
     }
     return true;
@@ -159,8 +166,8 @@ Eigen::VectorXd ZNormalize(const Eigen::VectorXd& v, double min_std) {
 
 double Ncc(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   if (a.size() != b.size()) {
-    throw Error("Ncc: signals of " + std::to_string(a.size()) + " and " +
-                std::to_string(b.size()) + " samples");
+    throw Error("Ncc: signals of " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                " samples");
   }
   if (a.size() == 0) return 0.0;
   auto std_of = [](const Eigen::VectorXd& v) {

@@ -71,8 +71,8 @@ class JointVelocityLoss : public Loss {
 LossInfo JointVelocityLossInfo() {
   curation::ParamDecls d;
   d.Double("scale", 1.0, 0.01, 10.0, "fraction of the URDF velocity limit that is allowed");
-  return {"joint_velocity",
-          "hinge on joint speeds beyond the URDF velocity limits ((rad/s)^2)", std::move(d),
+  return {"joint_velocity", "hinge on joint speeds beyond the URDF velocity limits ((rad/s)^2)",
+          std::move(d),
           [](const curation::Params& p) { return std::make_unique<JointVelocityLoss>(p); }};
 }
 

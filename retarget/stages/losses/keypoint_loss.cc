@@ -11,8 +11,8 @@ namespace {
 
 class KeypointCost final : public ceres::CostFunction {
  public:
-  KeypointCost(IkSolver* solver, const RetargetTargets& targets, int t,
-               const Eigen::Matrix3d& R_WR, double sqrt_weight)
+  KeypointCost(IkSolver* solver, const RetargetTargets& targets, int t, const Eigen::Matrix3d& R_WR,
+               double sqrt_weight)
       : solver_(solver), targets_(targets), t_(t), R_WR_(R_WR), sqrt_weight_(sqrt_weight) {
     set_num_residuals(solver->num_residuals());
     mutable_parameter_block_sizes()->push_back(kRootColumns + solver->model().num_q());
@@ -24,8 +24,8 @@ class KeypointCost final : public ceres::CostFunction {
     const Eigen::Vector3d p_WR(parameters[0][0], parameters[0][1], parameters[0][2]);
     q_ = Eigen::Map<const Eigen::VectorXd>(parameters[0] + kRootColumns, n - kRootColumns);
     const bool jac = jacobians != nullptr && jacobians[0] != nullptr;
-    solver_->Evaluate(R_WR_, p_WR, q_, targets_.positions(t_), targets_.rotations(t_), nullptr,
-                      &r_, jac ? &J_ : nullptr);
+    solver_->Evaluate(R_WR_, p_WR, q_, targets_.positions(t_), targets_.rotations(t_), nullptr, &r_,
+                      jac ? &J_ : nullptr);
     Eigen::Map<Eigen::VectorXd>(residuals, num_residuals()) = sqrt_weight_ * r_;
     if (jac) {
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(

@@ -32,7 +32,8 @@
 //   };
 //   registry->Register({"pelvis_height", "keeps the pelvis at z_m",
 //                       curation::ParamDecls().Double("z_m", 0.75, 0, 2, "height (m)"),
-//                       [](const curation::Params& p) { return std::make_unique<PelvisHeight>(p); }});
+//                       [](const curation::Params& p) { return std::make_unique<PelvisHeight>(p);
+//                       }});
 //
 // tests/plugins/example_loss_plugin.cc is a complete, built and tested example.
 //
@@ -65,16 +66,16 @@ struct LossContext {
   // The keypoint tasks with the map's `refine` weights, and a solver over them whose
   // Evaluate() gives a frame's keypoint residuals and Jacobian (single-threaded use).
   IkSolver* keypoint_solver = nullptr;
-  const RetargetTargets* targets = nullptr;  // scaled human keypoint targets, whole sequence
-  const Eigen::MatrixXd* contacts = nullptr;  // (T, 2) human foot contacts (left, right)
+  const RetargetTargets* targets = nullptr;       // scaled human keypoint targets, whole sequence
+  const Eigen::MatrixXd* contacts = nullptr;      // (T, 2) human foot contacts (left, right)
   const Eigen::VectorXd* audio_energy = nullptr;  // (T) E_a; size 0 when there is no audio
   double fps = 30.0;
-  int begin = 0;  // first sequence frame of the window
-  int end = 0;    // one past the last
-  int block_size = 0;  // 3 + num_q
-  std::vector<double*> x;               // per window frame: the parameter block (block_size)
-  std::vector<Eigen::Matrix3d> R_WR;    // per window frame: the fixed root orientation
-  int outer_iteration = 0;              // 0 on the first build of the problem
+  int begin = 0;                      // first sequence frame of the window
+  int end = 0;                        // one past the last
+  int block_size = 0;                 // 3 + num_q
+  std::vector<double*> x;             // per window frame: the parameter block (block_size)
+  std::vector<Eigen::Matrix3d> R_WR;  // per window frame: the fixed root orientation
+  int outer_iteration = 0;            // 0 on the first build of the problem
 
   ceres::Problem* problem = nullptr;
   std::vector<ceres::ResidualBlockId>* added = nullptr;  // the current loss's blocks

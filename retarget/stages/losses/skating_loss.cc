@@ -15,7 +15,10 @@ class SoleSlideCost final : public ceres::CostFunction {
   SoleSlideCost(const RobotModel& model, std::vector<BodyPoint> points,
                 const Eigen::Matrix3d& R_WR0, const Eigen::Matrix3d& R_WR1, double fps,
                 double sqrt_weight)
-      : fk_(model), points_(std::move(points)), R_WR0_(R_WR0), R_WR1_(R_WR1),
+      : fk_(model),
+        points_(std::move(points)),
+        R_WR0_(R_WR0),
+        R_WR1_(R_WR1),
         s_(sqrt_weight * fps) {
     set_num_residuals(2 * static_cast<int>(points_.size()));
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
@@ -78,8 +81,7 @@ class SkatingLoss : public Loss {
 }  // namespace
 
 LossInfo SkatingLossInfo() {
-  return {"skating",
-          "horizontal sole speed on consecutive human contact frames ((m/s)^2)",
+  return {"skating", "horizontal sole speed on consecutive human contact frames ((m/s)^2)",
           curation::ParamDecls(),
           [](const curation::Params&) { return std::make_unique<SkatingLoss>(); }};
 }

@@ -11,8 +11,7 @@ namespace {
 
 class AccelerationCost final : public ceres::CostFunction {
  public:
-  AccelerationCost(int n, double sqrt_weight, double root_scale, double fps)
-      : n_(n), scale_(n) {
+  AccelerationCost(int n, double sqrt_weight, double root_scale, double fps) : n_(n), scale_(n) {
     set_num_residuals(n);
     for (int b = 0; b < 3; ++b) mutable_parameter_block_sizes()->push_back(n);
     for (int k = 0; k < n; ++k) scale_[k] = sqrt_weight * fps * fps * (k < 3 ? root_scale : 1.0);

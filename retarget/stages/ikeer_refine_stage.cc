@@ -1,0 +1,336 @@
+#include "retarget/stages/ikeer_refine_stage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "curation/core/diagnostics.h"
+#include "io/error.h"
+#include "retarget/ground_contact.h"
+#include "retarget/human_scaling.h"
+#include "retarget/ik_solver.h"
+#include "retarget/keypoint_map.h"
+#include "retarget/retarget_targets.h"
+#include "retarget/robot_description.h"
+#include "retarget/stages/losses/builtin_losses.h"
+#include "retarget/stages/losses/energy_envelope.h"
+#include "retarget/stages/refine_solver.h"
+
+namespace ikeer::retarget {
+namespace {
+
+namespace fs = std::filesystem;
+using curation::Metrics;
+using curation::Params;
+using curation::Sequence;
+using curation::StageResult;
+
+constexpr char kStageName[] = "ikeer_refine";
+constexpr char kDefaultMap[] = "keypoint_maps/g1_smplx.yaml";
+constexpr char kDefaultLosses[] = R"([
+  {loss: keypoints, weight: 1},
+  {loss: energy_envelope, weight: 1},
+  {loss: joint_limits, weight: 100},
+  {loss: joint_velocity, weight: 1},
+  {loss: foot_contact, weight: 100},
+  {loss: skating, weight: 1},
+  {loss: smoothness, weight: 1e-4}
+])";
+// The upper-body keypoints whose energy envelope the NCC metrics report.
+const std::vector<std::string> kUpperBody = {"torso",      "left_shoulder",  "left_elbow",
+                                             "left_wrist", "right_shoulder", "right_elbow",
+                                             "right_wrist"};
+
+std::shared_ptr<const LossRegistry> BuiltinRegistry() {
+  auto r = std::make_shared<LossRegistry>();
+  RegisterBuiltinLosses(r.get());
+  return r;
+}
+
+// One parsed entry of `losses`.
+struct LossEntry {
+  const LossInfo* info = nullptr;
+  std::string name;
+  double weight = 1.0;
+  Params params;
+};
+
+// Parses and checks `losses`; problems go to `d` (with the entry's line).
+std::vector<LossEntry> ParseLosses(const Params& p, const std::string& where,
+                                   const LossRegistry& registry, curation::Diagnostics* d) {
+  std::vector<LossEntry> out;
+  const curation::MapList& list = p.GetMapList("losses");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string key = where + ".losses[" + std::to_string(i) + "]";
+    const int line = list[i].line;
+    YAML::Node e;
+    try {
+      e = YAML::Load(list[i].yaml);
+    } catch (const YAML::Exception& ex) {
+      d->Add(line, key, std::string("not valid YAML: ") + ex.what());
+      continue;
+    }
+    for (const auto& kv : e) {
+      const std::string k = kv.first.Scalar();
+      if (k != "loss" && k != "weight" && k != "params") {
+        d->Add(line, key + "." + k, "unknown key (expected loss, weight, params)");
+      }
+    }
+    if (!e["loss"] || !e["loss"].IsScalar()) {
+      d->Add(line, key + ".loss", "required: the name of a registered loss");
+      continue;
+    }
+    LossEntry entry;
+    entry.name = e["loss"].Scalar();
+    entry.info = registry.Find(entry.name);
+    if (entry.info == nullptr) {
+      std::string known;
+      for (const std::string& n : registry.Names()) known += (known.empty() ? "" : ", ") + n;
+      d->Add(line, key + ".loss",
+             "unknown loss '" + entry.name + "' (known: " + known + "; plug-ins add more)");
+      continue;
+    }
+    if (e["weight"]) {
+      bool ok = e["weight"].IsScalar();
+      double w = 0.0;
+      if (ok) {
+        try {
+          size_t pos = 0;
+          w = std::stod(e["weight"].Scalar(), &pos);
+          ok = pos == e["weight"].Scalar().size() && std::isfinite(w) && w >= 0.0;
+        } catch (...) {
+          ok = false;
+        }
+      }
+      if (!ok) {
+        d->Add(line, key + ".weight", "expected a finite number >= 0");
+        continue;
+      }
+      entry.weight = w;
+    }
+    curation::Diagnostics sub(d->file());
+    entry.params = curation::ResolveParams(entry.info->params, e["params"], key + ".params", &sub);
+    for (const curation::Diagnostic& x : sub.items()) d->Add(line, x.key, x.message);
+    if (sub.empty()) out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+void Validate(const Params& p, const std::string& where, const LossRegistry* losses,
+              curation::Diagnostics* d) {
+  std::shared_ptr<const LossRegistry> builtin;
+  if (losses == nullptr) {
+    builtin = BuiltinRegistry();
+    losses = builtin.get();
+  }
+  ParseLosses(p, where, *losses, d);
+  if (p.GetInt("overlap") >= p.GetInt("window")) {
+    d->Add(0, where + ".overlap", "must be smaller than window");
+  }
+}
+
+fs::path ResolveMapPath(const Params& p, const curation::JobResources& r) {
+  const fs::path given = p.GetString("keypoint_map");
+  if (given.is_absolute()) return given;
+  std::vector<fs::path> tried;
+  if (!r.config_dir.empty()) tried.push_back(fs::path(r.config_dir) / given);
+  if (!p.IsSet("keypoint_map") && r.robot) {
+    tried.push_back(r.robot->yaml_path.parent_path().parent_path().parent_path() / given);
+  }
+  if (tried.empty()) tried.push_back(given);
+  for (const fs::path& c : tried) {
+    if (fs::exists(c)) return c;
+  }
+  throw Error(std::string(kStageName) + ": keypoint_map '" + given.string() + "' not found");
+}
+
+std::shared_ptr<const RobotDescription> RequireRobot(const curation::JobResources& r) {
+  if (!r.robot) throw Error("ikeer_refine: the job has no robot (set `robot:` in the job file)");
+  return r.robot;
+}
+
+class IkeerRefineStage : public curation::Stage {
+ public:
+  IkeerRefineStage(const Params& p, const curation::JobResources& r)
+      : robot_(RequireRobot(r)),
+        map_(KeypointMap::Load(ResolveMapPath(p, r), *robot_)),
+        solver_(robot_->model, Tasks(p), IkOptions{}),
+        neutral_(p.GetString("init") == "neutral") {
+    std::shared_ptr<const LossRegistry> registry = r.losses ? r.losses : BuiltinRegistry();
+    curation::Diagnostics d;
+    std::vector<LossEntry> entries = ParseLosses(p, kStageName, *registry, &d);
+    d.ThrowIfAny();
+    for (LossEntry& e : entries) {
+      WeightedLoss wl{e.name, e.weight, e.info->create(e.params)};
+      wl.loss->Bind(*robot_, map_);
+      losses_.push_back(std::move(wl));
+    }
+    options_.window = static_cast<int>(p.GetInt("window"));
+    options_.overlap = static_cast<int>(p.GetInt("overlap"));
+    options_.iterations = static_cast<int>(p.GetInt("iterations"));
+    options_.outer_iterations = static_cast<int>(p.GetInt("outer_iterations"));
+    for (const std::string& name : kUpperBody) {
+      for (const Keypoint& k : map_.keypoints()) {
+        if (k.name == name) upper_body_.push_back({k.body, k.p_BP});
+      }
+    }
+  }
+
+  StageResult Process(Sequence& seq) override {
+    if (!seq.human) {
+      return StageResult::Fail("no_human", "ikeer_refine needs the human keypoints (human_fk)");
+    }
+    const HumanKeypoints& human = *seq.human;
+    const int T = human.num_frames();
+    if (T == 0) return StageResult::Fail("no_frames", "the motion has no frames");
+    if (!neutral_ && seq.robot.frames() != T) {
+      return StageResult::Fail("no_ik_init",
+                               "ikeer_refine with init: ik_init needs the ik_init "
+                               "stage's trajectory (" +
+                                   std::to_string(seq.robot.frames()) + " frames, " + "motion " +
+                                   std::to_string(T) + ")");
+    }
+    const FootContacts contacts = DetectFootContacts(human);
+    const HumanScaling scaling = ComputeHumanScaling(map_, human.skeleton());
+    const RetargetTargets targets = ComputeRetargetTargets(map_, scaling, human, contacts);
+
+    RobotTrajectory start = neutral_ ? NeutralStart(targets) : seq.robot;
+    if (start.contacts.rows() != T) start.contacts = contacts.contacts;
+    const Eigen::VectorXd energy =
+        seq.audio_energy.size() == T ? seq.audio_energy : Eigen::VectorXd();
+
+    RefineInputs in{robot_.get(),    &map_,   &solver_,     &targets,
+                    &start.contacts, &energy, targets.fps()};
+    RefineReport report;
+    RobotTrajectory out = RefineTrajectory(in, losses_, options_, start, &report);
+
+    Metrics m;
+    m["pos_err_mean_m_before"] = MeanPositionError(start, targets);
+    m["pos_err_mean_m_after"] = MeanPositionError(out, targets);
+    m["ncc_before"] = EnvelopeNcc(start, energy);
+    m["ncc_after"] = EnvelopeNcc(out, energy);
+    m["limit_violation_rad"] = LimitViolation(out);
+    m["windows"] = report.windows;
+    m["iterations"] = report.iterations;
+    m["usable"] = report.usable ? 1.0 : 0.0;
+    for (const auto& [name, c] : report.initial_cost) m["cost_" + name + "_initial"] = c;
+    for (const auto& [name, c] : report.final_cost) m["cost_" + name + "_final"] = c;
+    seq.robot = std::move(out);
+    return StageResult::Keep(std::move(m));
+  }
+
+ private:
+  std::vector<IkTask> Tasks(const Params& p) const {
+    const std::vector<KeypointWeights> w = map_.Weights("refine");
+    std::vector<IkTask> tasks;
+    for (int k = 0; k < map_.num_keypoints(); ++k) {
+      const Keypoint& kp = map_.keypoint(k);
+      IkTask t;
+      t.name = kp.name;
+      t.body = kp.body;
+      t.p_BP = kp.p_BP;
+      t.frame = kp.rotation_frame;
+      t.position_weight = p.GetDouble("position_weight_scale") * w[static_cast<size_t>(k)].position;
+      t.rotation_weight = p.GetDouble("rotation_weight_scale") * w[static_cast<size_t>(k)].rotation;
+      tasks.push_back(t);
+    }
+    return tasks;
+  }
+
+  // The zero pose (clamped into the limits) with the root placed on the root keypoint.
+  RobotTrajectory NeutralStart(const RetargetTargets& targets) const {
+    const int T = targets.frames();
+    RobotTrajectory s;
+    s.fps = targets.fps();
+    s.p_WR.resize(T, 3);
+    s.q = Eigen::MatrixXd::Zero(T, robot_->model.num_q());
+    const Eigen::VectorXd q0 = solver_.ClampToLimits(Eigen::VectorXd::Zero(robot_->model.num_q()));
+    for (int t = 0; t < T; ++t) {
+      const Eigen::Matrix3d& R = targets.root_rotation(t);
+      s.R_WR.push_back(Eigen::Quaterniond(R).normalized());
+      s.p_WR.row(t) = (targets.position(t, 0) - R * map_.keypoint(0).p_BP).transpose();
+      s.q.row(t) = q0.transpose();
+    }
+    return s;
+  }
+
+  double MeanPositionError(const RobotTrajectory& traj, const RetargetTargets& targets) {
+    double sum = 0.0;
+    long n = 0;
+    for (int t = 0; t < traj.frames(); ++t) {
+      const IkTaskErrors e = solver_.Errors(traj.R_WR[static_cast<size_t>(t)].toRotationMatrix(),
+                                            traj.p_WR.row(t).transpose(), traj.q.row(t).transpose(),
+                                            targets.positions(t), targets.rotations(t));
+      for (size_t k = 0; k < e.position_m.size(); ++k) {
+        if (solver_.tasks()[k].position_weight <= 0.0) continue;
+        sum += e.position_m[k];
+        ++n;
+      }
+    }
+    return n > 0 ? sum / static_cast<double>(n) : 0.0;
+  }
+
+  double EnvelopeNcc(const RobotTrajectory& traj, const Eigen::VectorXd& energy) const {
+    const int T = traj.frames();
+    if (energy.size() != T || T < 3 || upper_body_.empty()) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const Eigen::VectorXd e_m =
+        MotionEnergy(PointSignal(robot_->model, upper_body_, traj), traj.fps);
+    return Ncc(e_m, energy.segment(1, T - 2));
+  }
+
+  double LimitViolation(const RobotTrajectory& traj) const {
+    const Eigen::VectorXd lo = robot_->model.lower_limits(), hi = robot_->model.upper_limits();
+    double worst = 0.0;
+    for (int t = 0; t < traj.frames(); ++t) {
+      for (int j = 0; j < traj.q.cols(); ++j) {
+        worst = std::max({worst, traj.q(t, j) - hi[j], lo[j] - traj.q(t, j)});
+      }
+    }
+    return worst;
+  }
+
+  std::shared_ptr<const RobotDescription> robot_;
+  KeypointMap map_;
+  IkSolver solver_;
+  bool neutral_;
+  std::vector<WeightedLoss> losses_;
+  RefineOptions options_;
+  std::vector<BodyPoint> upper_body_;
+};
+
+}  // namespace
+
+curation::StageInfo IkeerRefineStageInfo() {
+  curation::ParamDecls d;
+  d.MapList("losses", kDefaultLosses,
+            "the objective: a list of {loss: <registered loss>, weight: w, params: {...}}")
+      .String("init", "ik_init", "start from the ik_init trajectory, or from the zero pose",
+              {"ik_init", "neutral"})
+      .Int("window", 300, 3, 1000000, "frames per Ceres problem (longer sequences: windows)")
+      .Int("overlap", 30, 0, 100000, "frames shared by consecutive windows (blended)")
+      .Int("iterations", 15, 1, 10000, "Ceres iterations per outer iteration")
+      .Int("outer_iterations", 2, 1, 100,
+           "problem rebuilds per window (energy_envelope re-estimates its mean / std)")
+      .String("keypoint_map", kDefaultMap,
+              "keypoint map YAML, relative to the job's config folder (default: the shipped map)")
+      .Double("position_weight_scale", 1.0, 0.0, 1e6, "multiplies every refine position weight")
+      .Double("rotation_weight_scale", 1.0, 0.0, 1e6, "multiplies every refine rotation weight");
+  curation::StageInfo info{
+      kStageName,
+      "IK-EER refinement: windowed Ceres problem over all frames with the configured losses",
+      std::move(d),
+      [](const Params& p, const curation::JobResources& r) {
+        return std::make_unique<IkeerRefineStage>(p, r);
+      },
+      {"ik_init"}};
+  info.validate = Validate;
+  return info;
+}
+
+}  // namespace ikeer::retarget
