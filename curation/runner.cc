@@ -391,7 +391,6 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       }
     } else {
       d == Decision::kDrop ? ++dropped : ++failed;
-      const StageOutcome* rej = nullptr;
       RejectedSequence row;
       row.id = f.ref.id;
       row.state = d == Decision::kDrop ? SequenceState::kDropped : SequenceState::kFailed;
@@ -401,7 +400,6 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       row.message = f.encoded.row.value("details", "");
       row.row_json = LedgerPayload(f.encoded.row, f.trace).dump();
       row.frames = f.frames;
-      (void)rej;
       ledger.CommitRejected(row);
       FaultPoint("rejected_committed");
       log.Line(std::string(d == Decision::kDrop ? "drop " : "FAIL ") + f.ref.id + " stage=" +

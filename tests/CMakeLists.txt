@@ -1,4 +1,4 @@
-# One GoogleTest executable per module folder (tests/<module>/*_test.cc); ctest sees every
+# GoogleTest executables (one per tests/<module>/<name>_test.cc file); ctest sees every
 # TEST individually through gtest_discover_tests.
 find_package(GTest REQUIRED)
 find_package(orocos_kdl REQUIRED)  # test-only oracle for forward kinematics
@@ -31,9 +31,14 @@ add_library(ikeer_test_stages_plugin MODULE plugins/test_stages_plugin.cc)
 target_include_directories(ikeer_test_stages_plugin PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(ikeer_test_stages_plugin PRIVATE Eigen3::Eigen yaml-cpp ikeer_warnings)
 add_library(ikeer_test_no_entry_plugin MODULE plugins/no_entry_plugin.cc)
+add_library(ikeer_example_loss_plugin MODULE plugins/example_loss_plugin.cc)
+target_include_directories(ikeer_example_loss_plugin PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ikeer_example_loss_plugin PRIVATE Eigen3::Eigen Ceres::ceres yaml-cpp
+                      ikeer_warnings)
 target_compile_definitions(ikeer_test_common PUBLIC
   IKEER_TEST_STAGES_PLUGIN="$<TARGET_FILE:ikeer_test_stages_plugin>"
-  IKEER_TEST_NO_ENTRY_PLUGIN="$<TARGET_FILE:ikeer_test_no_entry_plugin>")
+  IKEER_TEST_NO_ENTRY_PLUGIN="$<TARGET_FILE:ikeer_test_no_entry_plugin>"
+  IKEER_EXAMPLE_LOSS_PLUGIN="$<TARGET_FILE:ikeer_example_loss_plugin>")
 
 file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${test_srcs})
@@ -46,7 +51,8 @@ foreach(src ${test_srcs})
                         ${orocos_kdl_LIBRARIES} ikeer_warnings)
   target_include_directories(${target} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   ikeer_link_whole(${target})
-  add_dependencies(${target} ikeer ikeer_test_stages_plugin ikeer_test_no_entry_plugin)
+  add_dependencies(${target} ikeer ikeer_test_stages_plugin ikeer_test_no_entry_plugin
+                   ikeer_example_loss_plugin)
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()

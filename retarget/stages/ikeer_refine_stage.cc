@@ -14,6 +14,7 @@
 #include "retarget/human_scaling.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/metrics/energy_ncc.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/stages/losses/builtin_losses.h"
@@ -279,9 +280,8 @@ class IkeerRefineStage : public curation::Stage {
     if (energy.size() != T || T < 3 || upper_body_.empty()) {
       return std::numeric_limits<double>::quiet_NaN();
     }
-    const Eigen::VectorXd e_m =
-        MotionEnergy(PointSignal(robot_->model, upper_body_, traj), traj.fps);
-    return Ncc(e_m, energy.segment(1, T - 2));
+    // The metric's E_m (all T frames, one-sided at the ends), as retarget_metrics reports it.
+    return EnergyNcc(PointSignal(robot_->model, upper_body_, traj), traj.fps, energy);
   }
 
   double LimitViolation(const RobotTrajectory& traj) const {

@@ -16,9 +16,10 @@
 // the file line and key path of the entry at fault.
 //
 // Metrics: pos_err_mean_m_before / _after (keypoints with a refine position weight, m),
-// ncc_before / ncc_after (NCC(E_m, E_a) of the upper-body keypoints, interior frames; NaN
-// without audio), limit_violation_rad (largest excursion beyond the URDF limits; 0 by
-// construction), windows, iterations, cost_<loss>_initial / cost_<loss>_final (½ Σ r²).
+// ncc_before / ncc_after (NCC(E_m, E_a) of the upper-body keypoints, the metric of
+// retarget/metrics/energy_ncc.h over all frames; NaN without audio), limit_violation_rad (largest
+// excursion beyond the URDF limits; 0 by construction), windows, iterations, cost_<loss>_initial /
+// cost_<loss>_final (½ Σ r²).
 #pragma once
 
 #include "curation/core/stage.h"

@@ -10,6 +10,7 @@
 #include "curation/core/diagnostics.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/metrics/energy_ncc.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/stages/losses/builtin_losses.h"
@@ -212,7 +213,9 @@ TEST(EnergyEnvelope, ResidualsAtTheIterateGiveTwoTTimesOneMinusNcc) {
   const double ncc = std::stod(res.output);
   const int n = f.T - 2;
   EXPECT_NEAR(sum_sq, 2.0 * n * (1.0 - ncc), 1e-9 * n);
-  EXPECT_NEAR(Ncc(MotionEnergy(m, 30.0), f.energy.segment(1, n)), ncc, 1e-12);
+  const Eigen::VectorXd e_m = InteriorMotionEnergy(m, 30.0);
+  const Eigen::VectorXd e_a = f.energy.segment(1, n);
+  EXPECT_NEAR(Ncc(e_m, e_a), ncc, 1e-12);
 }
 
 TEST(LossRegistry, RejectsDuplicatesAndListsSorted) {

@@ -1,7 +1,8 @@
-// The IK-EER energy envelope (method.md) and its alignment score with the audio:
+// The IK-EER energy-envelope loss (method.md) and its alignment score with the audio:
 //   E_m(t) = ‖(m_{t+1} − m_{t−1}) / (2Δt)‖₂   (m: the stacked positions of a set of keypoints)
 //   NCC    = (1/T) Σ_t z_m(t) z_a(t),          z: z-normalisation (mean 0, population std 1)
-// evaluated on the interior frames t = 1 .. T−2 (where the central difference exists).
+// evaluated on the interior frames t = 1 .. T−2 (where the central difference exists). z and
+// NCC are the metric's (retarget/metrics/energy_ncc.h); only the interior E_m is loss-specific.
 //
 // The loss `energy_envelope` (L_EE = 1 − NCC) as least squares, linear in T. z-normalisation
 // couples all frames through the mean μ and std σ of E_m. We fix (μ, σ) at the current iterate
@@ -30,13 +31,10 @@ namespace ikeer::retarget {
 Eigen::MatrixXd PointSignal(const RobotModel& model, const std::vector<BodyPoint>& points,
                             const RobotTrajectory& trajectory);
 
-// E_m on the interior frames: T−2 values for frames 1 .. T−2 (empty when T < 3).
-Eigen::VectorXd MotionEnergy(const Eigen::MatrixXd& signal, double fps);
-
-// (v − mean) / max(std, min_std), population std.
-Eigen::VectorXd ZNormalize(const Eigen::VectorXd& v, double min_std = 1e-12);
-
-// (1/T) Σ z_a z_b; 0 when either is constant or they are empty. Throws Error on a size mismatch.
-double Ncc(const Eigen::VectorXd& a, const Eigen::VectorXd& b);
+// E_m on the interior frames only (central differences): T−2 values for frames 1 .. T−2, empty
+// when T < 3. This is what the loss's residuals see (each touches x_{t−1}, x_{t+1}); the metric
+// (retarget/metrics/energy_ncc.h MotionEnergy) also covers the two end frames with one-sided
+// differences, hence the distinct name.
+Eigen::VectorXd InteriorMotionEnergy(const Eigen::MatrixXd& signal, double fps);
 
 }  // namespace ikeer::retarget

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "retarget/metrics/energy_ncc.h"
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/energy_envelope.h"
 
@@ -110,7 +111,7 @@ class EnergyEnvelopeLoss : public Loss {
         m.block<1, 3>(i, 3 * static_cast<int>(k)) = fk.Position(points_[k]).transpose();
       }
     }
-    const Eigen::VectorXd e_m = MotionEnergy(m, ctx.fps);
+    const Eigen::VectorXd e_m = InteriorMotionEnergy(m, ctx.fps);
     const double mu = e_m.mean();
     const double sigma = std::max(min_std_, std::sqrt((e_m.array() - mu).square().mean()));
     const double s = std::sqrt(weight);
@@ -147,7 +148,7 @@ Eigen::MatrixXd PointSignal(const RobotModel& model, const std::vector<BodyPoint
   return m;
 }
 
-Eigen::VectorXd MotionEnergy(const Eigen::MatrixXd& signal, double fps) {
+Eigen::VectorXd InteriorMotionEnergy(const Eigen::MatrixXd& signal, double fps) {
   const int T = static_cast<int>(signal.rows());
   if (T < 3) return Eigen::VectorXd();
   Eigen::VectorXd e(T - 2);
@@ -155,26 +156,6 @@ Eigen::VectorXd MotionEnergy(const Eigen::MatrixXd& signal, double fps) {
     e(t - 1) = ((signal.row(t + 1) - signal.row(t - 1)) * (0.5 * fps)).norm();
   }
   return e;
-}
-
-Eigen::VectorXd ZNormalize(const Eigen::VectorXd& v, double min_std) {
-  if (v.size() == 0) return v;
-  const double mean = v.mean();
-  const double std = std::sqrt((v.array() - mean).square().mean());
-  return (v.array() - mean) / std::max(std, min_std);
-}
-
-double Ncc(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  if (a.size() != b.size()) {
-    throw Error("Ncc: signals of " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
-                " samples");
-  }
-  if (a.size() == 0) return 0.0;
-  auto std_of = [](const Eigen::VectorXd& v) {
-    return std::sqrt((v.array() - v.mean()).square().mean());
-  };
-  if (!(std_of(a) > 0.0) || !(std_of(b) > 0.0)) return 0.0;
-  return ZNormalize(a).dot(ZNormalize(b)) / static_cast<double>(a.size());
 }
 
 LossInfo EnergyEnvelopeLossInfo() {
