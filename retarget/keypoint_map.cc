@@ -10,67 +10,16 @@
 #include "io/error.h"
 #include "retarget/robot_kinematics.h"
 #include "retarget/smplx_skeleton.h"
+#include "retarget/yaml_file_reader.h"
 
 namespace ikeer::retarget {
 namespace {
 
-// Reads the map with every failure reported as "keypoint map <file>: <key>: <problem>".
-class MapReader {
+// Every failure reads "keypoint map <file>: <key>: <problem>".
+class MapReader : public YamlFileReader {
  public:
-  explicit MapReader(std::filesystem::path path) : path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
-    throw Error("keypoint map " + path_.string() + ": " + key + ": " + problem);
-  }
-
-  YAML::Node Load() const {
-    try {
-      return YAML::LoadFile(path_.string());
-    } catch (const YAML::BadFile&) {
-      throw Error("keypoint map " + path_.string() + ": cannot open the file");
-    } catch (const YAML::Exception& e) {
-      throw Error("keypoint map " + path_.string() + ": not valid YAML: " + e.what());
-    }
-  }
-
-  void CheckKeys(const YAML::Node& map, const std::string& where,
-                 const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) Fail(where, "must be a mapping");
-    for (const auto& entry : map) {
-      const std::string key = entry.first.as<std::string>();
-      if (allowed.count(key) == 0) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(where.empty() ? key : where + "." + key, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-
-  YAML::Node Require(const YAML::Node& map, const std::string& where,
-                     const std::string& key) const {
-    const YAML::Node node = map[key];
-    if (!node) Fail(where.empty() ? key : where + "." + key, "missing");
-    return node;
-  }
-
-  std::string String(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(key, "must be a string");
-    const std::string s = node.as<std::string>();
-    if (s.empty()) Fail(key, "must not be empty");
-    return s;
-  }
-
-  double Number(const YAML::Node& node, const std::string& key) const {
-    double v = 0.0;
-    try {
-      if (!node.IsScalar()) Fail(key, "must be a number");
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(key, "must be a number");
-    }
-    if (!std::isfinite(v)) Fail(key, "must be finite");
-    return v;
-  }
+  explicit MapReader(std::filesystem::path path)
+      : YamlFileReader(std::move(path), "keypoint map") {}
 
   double Weight(const YAML::Node& node, const std::string& key) const {
     const double w = Number(node, key);
@@ -85,18 +34,6 @@ class MapReader {
     if (s <= 0.0) Fail(key, "must be `auto` or a positive number");
     return s;
   }
-
-  std::vector<std::string> StringList(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence()) Fail(key, "must be a list of names");
-    std::vector<std::string> out;
-    for (size_t i = 0; i < node.size(); ++i) {
-      out.push_back(String(node[i], key + "[" + std::to_string(i) + "]"));
-    }
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
 };
 
 // Lowest contact point of `foot` at the calibration pose (the sole plane, foot flat).

@@ -6,80 +6,16 @@
 #include <unordered_set>
 
 #include "io/error.h"
+#include "retarget/yaml_file_reader.h"
 
 namespace ikeer::retarget {
 namespace {
 
-// Reads robot.yaml with every failure reported as "<file>: <key>: <problem>".
-class YamlReader {
+// Every failure reads "robot description <file>: <key>: <problem>".
+class YamlReader : public YamlFileReader {
  public:
-  explicit YamlReader(std::filesystem::path path) : path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
-    throw Error("robot description " + path_.string() + ": " + key + ": " + problem);
-  }
-
-  YAML::Node Load() const {
-    try {
-      return YAML::LoadFile(path_.string());
-    } catch (const YAML::BadFile&) {
-      throw Error("robot description " + path_.string() + ": cannot open the file");
-    } catch (const YAML::Exception& e) {
-      throw Error("robot description " + path_.string() + ": not valid YAML: " + e.what());
-    }
-  }
-
-  void CheckKeys(const YAML::Node& map, const std::string& where,
-                 const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) Fail(where, "must be a mapping");
-    for (const auto& entry : map) {
-      const std::string key = entry.first.as<std::string>();
-      if (allowed.count(key) == 0) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(where.empty() ? key : where + "." + key, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-
-  YAML::Node Require(const YAML::Node& map, const std::string& where,
-                     const std::string& key) const {
-    const YAML::Node node = map[key];
-    if (!node) Fail(where.empty() ? key : where + "." + key, "missing");
-    return node;
-  }
-
-  std::string String(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(key, "must be a string");
-    const std::string s = node.as<std::string>();
-    if (s.empty()) Fail(key, "must not be empty");
-    return s;
-  }
-
-  Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 3) Fail(key, "must be a list of 3 numbers");
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) {
-      try {
-        v(i) = node[i].as<double>();
-      } catch (const YAML::Exception&) {
-        Fail(key + "[" + std::to_string(i) + "]", "must be a number");
-      }
-    }
-    return v;
-  }
-
-  std::vector<std::string> StringList(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence()) Fail(key, "must be a list of names");
-    std::vector<std::string> out;
-    for (size_t i = 0; i < node.size(); ++i) {
-      out.push_back(String(node[i], key + "[" + std::to_string(i) + "]"));
-    }
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
+  explicit YamlReader(std::filesystem::path path)
+      : YamlFileReader(std::move(path), "robot description") {}
 };
 
 }  // namespace
