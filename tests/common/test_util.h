@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace ikeer::testing {
 
@@ -36,6 +37,11 @@ struct CommandResult {
 CommandResult RunCommand(const std::string& command);
 // Runs a Python script (with numpy available) given as source text; argv follows.
 CommandResult RunPython(const std::string& script, const std::string& args = "");
+
+// Splits at `sep`; a trailing separator gives a trailing empty field (like Python's str.split).
+std::vector<std::string> Split(const std::string& s, char sep);
+// "0aff" -> "\x0a\xff" (the Python oracles print bytes as hex).
+std::string HexDecode(const std::string& hex);
 
 void WriteTextFile(const std::filesystem::path& path, const std::string& text);
 std::string ReadTextFile(const std::filesystem::path& path);

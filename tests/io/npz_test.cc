@@ -23,34 +23,19 @@
 namespace ikeer::io {
 namespace {
 
+using ::ikeer::testing::HexDecode;
 using ::ikeer::testing::ReadTextFile;
 using ::ikeer::testing::RunPython;
 using ::ikeer::testing::ScratchDir;
+using ::ikeer::testing::Split;
 using ::ikeer::testing::WriteTextFile;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
-
-std::vector<std::string> Split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream in(s);
-  while (std::getline(in, cur, sep)) out.push_back(cur);
-  if (!s.empty() && s.back() == sep) out.push_back("");
-  return out;
-}
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;
   for (const std::string& l : Split(text, '\n')) {
     if (!l.empty()) out.push_back(l);
-  }
-  return out;
-}
-
-std::string HexDecode(const std::string& hex) {
-  std::string out;
-  for (size_t i = 0; i + 1 < hex.size(); i += 2) {
-    out.push_back(static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16)));
   }
   return out;
 }
