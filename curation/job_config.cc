@@ -251,8 +251,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
     }
     Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", &d);
     job.corpus.format = p.GetString("format");
-    job.corpus.path = PathValue(n.IsMap() ? n["path"] : YAML::Node(), p.GetString("path"),
-                                job.base_dir);
+    job.corpus.path =
+        PathValue(n.IsMap() ? n["path"] : YAML::Node(), p.GetString("path"), job.base_dir);
     job.corpus.splits = p.GetStringList("splits");
     job.corpus.speakers = p.GetStringList("speakers");
     job.corpus.ids = p.GetStringList("ids");
@@ -263,8 +263,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
     }
     for (const std::string& s : job.corpus.splits) {
       if (s != "train" && s != "val" && s != "test" && s != "additional") {
-        d.Add(n["splits"], "corpus.splits", "unknown split '" + s +
-                                                "' (train, val, test, additional)");
+        d.Add(n["splits"], "corpus.splits",
+              "unknown split '" + s + "' (train, val, test, additional)");
       }
     }
   }
@@ -283,7 +283,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
       d.Add(h, "human", "expected a mapping");
     } else {
       CheckKeys(h, kHumanKeys, "human", &d);
-      if (YAML::Node bm = h["body_model"]; bm.IsDefined() && bm.IsScalar() && !bm.Scalar().empty()) {
+      if (YAML::Node bm = h["body_model"];
+          bm.IsDefined() && bm.IsScalar() && !bm.Scalar().empty()) {
         job.body_model = PathValue(bm, bm.Scalar(), job.base_dir);
         if (!fs::exists(job.body_model)) {
           d.Add(bm, "human.body_model", "file not found: " + job.body_model);
@@ -328,8 +329,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
         if (info == nullptr) {
           std::string known;
           for (const auto& n : registry.Names()) known += (known.empty() ? "" : ", ") + n;
-          d.Add(e["stage"], label + ".stage", "unknown stage '" + sc.stage + "' (known: " +
-                                                  known + "; plug-ins add more)");
+          d.Add(e["stage"], label + ".stage",
+                "unknown stage '" + sc.stage + "' (known: " + known + "; plug-ins add more)");
           continue;
         }
         if (!ids.insert(sc.id).second) {
@@ -360,8 +361,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
   {
     YAML::Node n = root["output"];
     Params p = ResolveParams(OutputDecls(), n, "output", &d);
-    job.output.dir = PathValue(n.IsMap() ? n["dir"] : YAML::Node(), p.GetString("dir"),
-                               job.base_dir);
+    job.output.dir =
+        PathValue(n.IsMap() ? n["dir"] : YAML::Node(), p.GetString("dir"), job.base_dir);
     job.output.shard_max_bytes =
         static_cast<int64_t>(p.GetDouble("shard_max_mb") * 1024.0 * 1024.0);
     job.output.shard_max_samples = p.GetInt("shard_max_samples");
@@ -380,9 +381,9 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
 
 nlohmann::json JobConfig::SemanticJson() const {
   nlohmann::json j;
-  j["corpus"] = {{"format", corpus.format},       {"path", corpus.path},
-                 {"splits", corpus.splits},       {"speakers", corpus.speakers},
-                 {"ids", corpus.ids},             {"exclude_ids", corpus.exclude_ids},
+  j["corpus"] = {{"format", corpus.format}, {"path", corpus.path},
+                 {"splits", corpus.splits}, {"speakers", corpus.speakers},
+                 {"ids", corpus.ids},       {"exclude_ids", corpus.exclude_ids},
                  {"limit", corpus.limit}};
   j["robot"] = robot;
   j["body_model"] = body_model;
@@ -391,8 +392,8 @@ nlohmann::json JobConfig::SemanticJson() const {
   for (const StageConfig& s : stages) {
     nlohmann::json params = nlohmann::json::object();
     for (const auto& [k, v] : s.params.values()) params[k] = FormatParamValue(v);
-    stages_json.push_back({{"id", s.id}, {"stage", s.stage}, {"needs", s.needs},
-                           {"params", params}});
+    stages_json.push_back(
+        {{"id", s.id}, {"stage", s.stage}, {"needs", s.needs}, {"params", params}});
   }
   j["stages"] = stages_json;
   j["output"] = {{"shard_max_bytes", output.shard_max_bytes},

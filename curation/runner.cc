@@ -202,15 +202,17 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       LoadJobConfig(options.config_file, options.overrides, *registry, losses.get());
 
   // ---- where and which part ------------------------------------------------------------
-  std::string out = options.out_dir.empty() ? job.output.dir
-                                            : fs::absolute(options.out_dir).lexically_normal().string();
+  std::string out = options.out_dir.empty()
+                        ? job.output.dir
+                        : fs::absolute(options.out_dir).lexically_normal().string();
   if (out.empty()) {
     throw ConfigError({{job.file, 0, "output.dir", "no output folder: set output.dir or --out"}});
   }
   if (options.num_tasks < 1 || options.task < 0 || options.task >= options.num_tasks) {
-    throw ConfigError({{"", 0, "--shard", "task " + std::to_string(options.task) + " of " +
-                                              std::to_string(options.num_tasks) +
-                                              " is not a valid I/N (0 <= I < N)"}});
+    throw ConfigError(
+        {{"", 0, "--shard",
+          "task " + std::to_string(options.task) + " of " + std::to_string(options.num_tasks) +
+              " is not a valid I/N (0 <= I < N)"}});
   }
   const RunLayout layout{out};
   const int task = options.task;
@@ -223,8 +225,8 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   resources.cache_dir = (fs::path(out) / "cache").string();
   if (!job.robot.empty()) {
     try {
-      auto robot = std::make_shared<retarget::RobotDescription>(
-          retarget::LoadRobotDescription(job.robot));
+      auto robot =
+          std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
       resources.robot_hash = RobotHash(*robot);
       resources.robot = robot;
     } catch (const Error& e) {
@@ -271,8 +273,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   Ledger ledger(layout.ledger(task));
   if (auto h = ledger.GetMeta("config_hash"); h && *h != config_hash) {
     throw ConfigError({{layout.ledger(task).string(), 0, "",
-                        "ledger belongs to another config (hash " + *h +
-                            "); use --restart"}});
+                        "ledger belongs to another config (hash " + *h + "); use --restart"}});
   }
   ledger.SetMeta("config_hash", config_hash);
   ledger.SetMeta("task", std::to_string(task));
@@ -339,9 +340,9 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   std::map<std::string, KeptSequence> waiting;
   std::map<std::string, std::string> waiting_id_of_key;
 
-  Progress progress(Progress::ParseMode(options.progress.empty() ? job.run.progress
-                                                                 : options.progress),
-                    summary.selected, summary.already_done);
+  Progress progress(
+      Progress::ParseMode(options.progress.empty() ? job.run.progress : options.progress),
+      summary.selected, summary.already_done);
   int64_t done = 0, frames_done = 0, kept = 0, dropped = 0, failed = 0;
 
   auto commit_finished_shard = [&](const FinishedShard& shard) {
@@ -402,8 +403,8 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
       row.frames = f.frames;
       ledger.CommitRejected(row);
       FaultPoint("rejected_committed");
-      log.Line(std::string(d == Decision::kDrop ? "drop " : "FAIL ") + f.ref.id + " stage=" +
-               row.stage + " reason=" + row.reason + " " + row.message);
+      log.Line(std::string(d == Decision::kDrop ? "drop " : "FAIL ") + f.ref.id +
+               " stage=" + row.stage + " reason=" + row.reason + " " + row.message);
     }
     ++done;
     frames_done += f.frames;
@@ -496,8 +497,8 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   }
   if (error) std::rethrow_exception(error);
 
-  const bool simulated_kill = stop_after > 0 && static_cast<int64_t>(next_commit) >= stop_after &&
-                              next_commit < n;
+  const bool simulated_kill =
+      stop_after > 0 && static_cast<int64_t>(next_commit) >= stop_after && next_commit < n;
   if (!simulated_kill) {
     for (auto& [split, writer] : writers) {
       if (auto s = writer->FinishShard()) commit_finished_shard(*s);

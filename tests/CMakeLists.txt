@@ -56,3 +56,10 @@ foreach(src ${test_srcs})
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
+
+# Style: every first-party C++ file is clang-formatted (.clang-format, Google base).
+find_program(IKEER_CLANG_FORMAT clang-format)
+if(IKEER_CLANG_FORMAT)
+  add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/tools/check-format
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -11,13 +11,20 @@ namespace ikeer::curation {
 
 const char* ParamTypeName(ParamType type) {
   switch (type) {
-    case ParamType::kBool: return "bool";
-    case ParamType::kInt: return "int";
-    case ParamType::kDouble: return "double";
-    case ParamType::kString: return "string";
-    case ParamType::kDoubleList: return "list of double";
-    case ParamType::kStringList: return "list of string";
-    case ParamType::kMapList: return "list of mappings";
+    case ParamType::kBool:
+      return "bool";
+    case ParamType::kInt:
+      return "int";
+    case ParamType::kDouble:
+      return "double";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kDoubleList:
+      return "list of double";
+    case ParamType::kStringList:
+      return "list of string";
+    case ParamType::kMapList:
+      return "list of mappings";
   }
   return "?";
 }
@@ -131,8 +138,7 @@ ParamDecls& ParamDecls::String(std::string name, std::string def, std::string do
 }
 
 ParamDecls& ParamDecls::DoubleList(std::string name, std::vector<double> def, std::string doc,
-                                   int size, std::optional<double> min,
-                                   std::optional<double> max) {
+                                   int size, std::optional<double> min, std::optional<double> max) {
   ParamSpec s;
   s.name = std::move(name);
   s.type = ParamType::kDoubleList;
@@ -192,16 +198,17 @@ const ParamValue& Params::Get(const std::string& name, ParamType type) const {
   auto it = values_.find(name);
   // Asking for an undeclared key is a programming error in the component, not a user error.
   Check(it != values_.end(), "internal: parameter '" + name + "' was not declared");
-  static constexpr ParamType kIndexType[] = {ParamType::kBool,   ParamType::kInt,
-                                             ParamType::kDouble, ParamType::kString,
-                                             ParamType::kDoubleList, ParamType::kStringList,
-                                             ParamType::kMapList};
+  static constexpr ParamType kIndexType[] = {
+      ParamType::kBool,       ParamType::kInt,        ParamType::kDouble, ParamType::kString,
+      ParamType::kDoubleList, ParamType::kStringList, ParamType::kMapList};
   Check(kIndexType[it->second.index()] == type,
         "internal: parameter '" + name + "' read as " + ParamTypeName(type));
   return it->second;
 }
 
-bool Params::GetBool(const std::string& n) const { return std::get<bool>(Get(n, ParamType::kBool)); }
+bool Params::GetBool(const std::string& n) const {
+  return std::get<bool>(Get(n, ParamType::kBool));
+}
 int64_t Params::GetInt(const std::string& n) const {
   return std::get<int64_t>(Get(n, ParamType::kInt));
 }
@@ -260,12 +267,14 @@ std::optional<double> ParseDouble(const std::string& s) {
 void CheckRange(const ParamSpec& spec, double v, const YAML::Node& node, const std::string& key,
                 Diagnostics* d, bool* ok) {
   if (spec.min && v < *spec.min) {
-    d->Add(node, key, "value " + FormatDouble(v) + " is below the minimum " +
-                          FormatDouble(*spec.min) + " (" + spec.doc + ")");
+    d->Add(node, key,
+           "value " + FormatDouble(v) + " is below the minimum " + FormatDouble(*spec.min) + " (" +
+               spec.doc + ")");
     *ok = false;
   } else if (spec.max && v > *spec.max) {
-    d->Add(node, key, "value " + FormatDouble(v) + " is above the maximum " +
-                          FormatDouble(*spec.max) + " (" + spec.doc + ")");
+    d->Add(node, key,
+           "value " + FormatDouble(v) + " is above the maximum " + FormatDouble(*spec.max) + " (" +
+               spec.doc + ")");
     *ok = false;
   }
 }
@@ -329,8 +338,9 @@ std::optional<ParamValue> ConvertValue(const ParamSpec& spec, const YAML::Node& 
         values.push_back(*v);
       }
       if (spec.list_size >= 0 && static_cast<int>(node.size()) != spec.list_size) {
-        d->Add(node, key, "expected " + std::to_string(spec.list_size) + " numbers, got " +
-                              std::to_string(node.size()));
+        d->Add(node, key,
+               "expected " + std::to_string(spec.list_size) + " numbers, got " +
+                   std::to_string(node.size()));
         ok = false;
       }
       if (!ok) return std::nullopt;

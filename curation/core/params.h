@@ -49,7 +49,7 @@ struct ParamSpec {
   std::string name;
   ParamType type = ParamType::kDouble;
   ParamValue default_value;
-  std::optional<double> min;         // numeric types and each element of a double list
+  std::optional<double> min;  // numeric types and each element of a double list
   std::optional<double> max;
   std::vector<std::string> choices;  // strings: allowed values (empty = any)
   int list_size = -1;                // lists: required length (-1 = any)
@@ -68,8 +68,8 @@ class ParamDecls {
   ParamDecls& Double(std::string name, double def, double min, double max, std::string doc);
   ParamDecls& String(std::string name, std::string def, std::string doc,
                      std::vector<std::string> choices = {});
-  ParamDecls& DoubleList(std::string name, std::vector<double> def, std::string doc,
-                         int size = -1, std::optional<double> min = std::nullopt,
+  ParamDecls& DoubleList(std::string name, std::vector<double> def, std::string doc, int size = -1,
+                         std::optional<double> min = std::nullopt,
                          std::optional<double> max = std::nullopt);
   ParamDecls& StringList(std::string name, std::vector<std::string> def, std::string doc);
   // A list of YAML mappings; `def_yaml` is the default as YAML text of a sequence of mappings.

@@ -11,9 +11,9 @@
 #include "retarget/human_scaling.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
-#include "retarget/stages/keypoint_map_path.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
+#include "retarget/stages/keypoint_map_path.h"
 
 namespace ikeer::retarget {
 namespace {

@@ -26,10 +26,9 @@ constexpr char kStageName[] = "retarget_metrics";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // PHUMA's 12 keypoints (metrics.md), by keypoint-map name.
-const char* const kMpjpeKeypoints[] = {"left_hip",      "right_hip",      "left_knee",
-                                       "right_knee",    "left_ankle",     "right_ankle",
-                                       "left_shoulder", "right_shoulder", "left_elbow",
-                                       "right_elbow",   "left_wrist",     "right_wrist"};
+const char* const kMpjpeKeypoints[] = {
+    "left_hip",      "right_hip",      "left_knee",  "right_knee",  "left_ankle", "right_ankle",
+    "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist"};
 
 // Robot links standing for the upper-body joints U of the Align metric, with the SMPL-X joint
 // whose BEAT2 mean speed normalises them and the limb chain whose scale applies ("" = root).
@@ -151,7 +150,8 @@ class RetargetMetricsStage : public curation::Stage {
         human_speed(i) = kBeat2MeanJointSpeed[kHumanUpper[i]];
       }
       // The same 7 joints as the robot links: the like-for-like comparison.
-      m["align_human_links"] = AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
+      m["align_human_links"] =
+          AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
       m["ncc_robot"] = EnergyNcc(upper_world, fps, seq.audio_energy);
       m["ncc_human"] = EnergyNcc(human_upper, fps, seq.audio_energy);
       m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;

@@ -27,8 +27,8 @@ class RetargetMetricsStageTest : public ::testing::Test {
   void SetUp() override {
     curation::RegisterBuiltinStages(&registry_);
     resources_.config_dir = (testing::SourceDir() / "configs").string();
-    resources_.robot = std::make_shared<RobotDescription>(LoadRobotDescription(
-        testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
+    resources_.robot = std::make_shared<RobotDescription>(
+        LoadRobotDescription(testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
     // A clean demo sequence (the generator's truth says which are clean).
     const fs::path corpus = testing::DemoCorpus(4, 8, 21);
     io::Beat2Corpus c = io::Beat2Corpus::Open(corpus.string());
@@ -68,7 +68,7 @@ TEST_F(RetargetMetricsStageTest, IkInitOutputIsWithinLimitsOnTheGroundAndTrackin
   EXPECT_EQ(m.at("joint_violation_max_rad"), 0.0);
   EXPECT_EQ(m.at("joint_violation_frames"), 0.0);
   EXPECT_GT(m.at("g_mpjpe_m"), 0.0);
-  EXPECT_LT(m.at("g_mpjpe_m"), 0.06);      // a few cm: structural G1/SMPL-X differences
+  EXPECT_LT(m.at("g_mpjpe_m"), 0.06);       // a few cm: structural G1/SMPL-X differences
   EXPECT_LT(m.at("foot_contact_m"), 0.01);  // soles placed on z = 0 while the human stands
   EXPECT_TRUE(std::isfinite(m.at("skating_mps")));
   EXPECT_LT(m.at("skating_mps"), 0.05);

@@ -74,9 +74,9 @@ cli::Action Setup(CLI::App* sub) {
       std::cerr << "ikeer run: " << e.what() << "\n";
       return cli::kExitConfigError;
     }
-    std::cout << "task " << s.task << "/" << s.num_tasks << ": " << s.selected
-              << " sequences (" << s.already_done << " done before, " << s.processed
-              << " now, " << s.frames << " frames in " << s.seconds << " s)\n"
+    std::cout << "task " << s.task << "/" << s.num_tasks << ": " << s.selected << " sequences ("
+              << s.already_done << " done before, " << s.processed << " now, " << s.frames
+              << " frames in " << s.seconds << " s)\n"
               << "  kept " << s.kept << ", dropped " << s.dropped << ", failed " << s.failed
               << ", pending " << s.pending << "\n"
               << "output: " << s.out_dir << "\n";
@@ -89,8 +89,8 @@ cli::Action Setup(CLI::App* sub) {
                 << "  reports:  " << s.out_dir << "/reports/\n"
                 << "  report:   " << report.string() << "\n";
     } else if (s.num_tasks > 1) {
-      std::cout << "  (task outputs in " << s.out_dir << "/tasks/; run `ikeer merge "
-                << s.out_dir << "` when all tasks are done)\n";
+      std::cout << "  (task outputs in " << s.out_dir << "/tasks/; run `ikeer merge " << s.out_dir
+                << "` when all tasks are done)\n";
     }
     if (s.pending > 0) return cli::kExitRuntimeError;
     return s.failed > 0 ? cli::kExitSequencesFailed : cli::kExitOk;

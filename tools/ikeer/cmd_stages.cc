@@ -30,8 +30,8 @@ cli::Action Setup(CLI::App* sub) {
     }
     auto print_params = [](const curation::ParamDecls& decls) {
       for (const curation::ParamSpec& p : decls.specs()) {
-        std::cout << "  " << p.name << " (" << curation::ParamTypeName(p.type)
-                  << ", default " << curation::FormatParamValue(p.default_value);
+        std::cout << "  " << p.name << " (" << curation::ParamTypeName(p.type) << ", default "
+                  << curation::FormatParamValue(p.default_value);
         const std::string range = curation::FormatParamRange(p);
         if (!range.empty()) std::cout << ", " << range;
         std::cout << "): " << p.doc << "\n";
