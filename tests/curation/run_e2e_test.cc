@@ -298,3 +298,21 @@ TEST(RunE2E, ConfigAndPluginErrorsExitBeforeAnyWork) {
 
 }  // namespace
 }  // namespace ikeer::testing
+
+namespace ikeer::testing {
+namespace {
+
+TEST(RunE2E, SetFlagsTakeOneValueEachAndMayPrecedeTheJobFile) {
+  ScratchDir dir("e2e-setorder");
+  const fs::path job = WriteTestJob(dir.path(), Corpus(), DefaultTestStages());
+  CommandResult r = RunIkeer("run --set corpus.limit=3 --set corpus.splits=[train] " +
+                             job.string() + " --out " + (dir / "out").string());
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(": 3 sequences"));
+  for (const auto& line : ReadLines(dir / "out" / "manifest.jsonl")) {
+    EXPECT_EQ(json::parse(line)["split"], "train");
+  }
+}
+
+}  // namespace
+}  // namespace ikeer::testing

@@ -40,7 +40,10 @@ cli::Action Setup(CLI::App* sub) {
                   "(default: SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set)");
   sub->add_option("--set", args->options.overrides,
                   "override a config key, e.g. --set corpus.path=/data/beat_english_v2.0.0 "
-                  "(repeatable; validated like the file)");
+                  "(repeatable; validated like the file)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);  // one value per --set, so the job file may follow
   sub->add_flag("--restart", args->options.restart,
                 "discard this task's earlier outputs in the folder and start over");
   sub->add_flag("--retry-failed", args->options.retry_failed,
