@@ -14,7 +14,7 @@ stages:
     params:
       losses:
         - {loss: keypoints, weight: 1}
-        - {loss: energy_envelope, weight: 1}
+        - {loss: energy_envelope, weight: 0.01}
         - {loss: joint_limits, weight: 100}
         - {loss: joint_velocity, weight: 1}
         - {loss: foot_contact, weight: 100}

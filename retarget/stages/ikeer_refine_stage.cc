@@ -1,5 +1,7 @@
 #include "retarget/stages/ikeer_refine_stage.h"
 
+#include "retarget/stages/keypoint_map_path.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -31,10 +33,12 @@ using curation::Sequence;
 using curation::StageResult;
 
 constexpr char kStageName[] = "ikeer_refine";
-constexpr char kDefaultMap[] = "keypoint_maps/g1_smplx.yaml";
+// Tuned on the demo corpus (configs/variants): the energy envelope at 0.01 lifts NCC and Align
+// over the same objective without it at ~0.1 % more G_MPJPE; at weight 1 it over-fits the
+// frame-to-frame jitter of E_a (NCC 0.77 against the human's 0.37), which costs jerk and Align.
 constexpr char kDefaultLosses[] = R"([
   {loss: keypoints, weight: 1},
-  {loss: energy_envelope, weight: 1},
+  {loss: energy_envelope, weight: 0.01},
   {loss: joint_limits, weight: 100},
   {loss: joint_velocity, weight: 1},
   {loss: foot_contact, weight: 100},
@@ -134,21 +138,6 @@ void Validate(const Params& p, const std::string& where, const LossRegistry* los
   }
 }
 
-fs::path ResolveMapPath(const Params& p, const curation::JobResources& r) {
-  const fs::path given = p.GetString("keypoint_map");
-  if (given.is_absolute()) return given;
-  std::vector<fs::path> tried;
-  if (!r.config_dir.empty()) tried.push_back(fs::path(r.config_dir) / given);
-  if (!p.IsSet("keypoint_map") && r.robot) {
-    tried.push_back(r.robot->yaml_path.parent_path().parent_path().parent_path() / given);
-  }
-  if (tried.empty()) tried.push_back(given);
-  for (const fs::path& c : tried) {
-    if (fs::exists(c)) return c;
-  }
-  throw Error(std::string(kStageName) + ": keypoint_map '" + given.string() + "' not found");
-}
-
 std::shared_ptr<const RobotDescription> RequireRobot(const curation::JobResources& r) {
   if (!r.robot) throw Error("ikeer_refine: the job has no robot (set `robot:` in the job file)");
   return r.robot;
@@ -158,7 +147,7 @@ class IkeerRefineStage : public curation::Stage {
  public:
   IkeerRefineStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
-        map_(KeypointMap::Load(ResolveMapPath(p, r), *robot_)),
+        map_(KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_)),
         solver_(robot_->model, Tasks(p), IkOptions{}),
         neutral_(p.GetString("init") == "neutral") {
     std::shared_ptr<const LossRegistry> registry = r.losses ? r.losses : BuiltinRegistry();
@@ -314,10 +303,10 @@ curation::StageInfo IkeerRefineStageInfo() {
               {"ik_init", "neutral"})
       .Int("window", 300, 3, 1000000, "frames per Ceres problem (longer sequences: windows)")
       .Int("overlap", 30, 0, 100000, "frames shared by consecutive windows (blended)")
-      .Int("iterations", 15, 1, 10000, "Ceres iterations per outer iteration")
+      .Int("iterations", 8, 1, 10000, "Ceres iterations per outer iteration")
       .Int("outer_iterations", 2, 1, 100,
            "problem rebuilds per window (energy_envelope re-estimates its mean / std)")
-      .String("keypoint_map", kDefaultMap,
+      .String("keypoint_map", kDefaultKeypointMap,
               "keypoint map YAML, relative to the job's config folder (default: the shipped map)")
       .Double("position_weight_scale", 1.0, 0.0, 1e6, "multiplies every refine position weight")
       .Double("rotation_weight_scale", 1.0, 0.0, 1e6, "multiplies every refine rotation weight");

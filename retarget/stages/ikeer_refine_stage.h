@@ -8,7 +8,7 @@
 //       init: ik_init            # or `neutral`: start from the zero pose (no IK initialisation)
 //       losses:                  # each {loss: <registered name>, weight: w, params: {...}}
 //         - {loss: keypoints, weight: 1}
-//         - {loss: energy_envelope, weight: 2}
+//         - {loss: energy_envelope, weight: 0.01}
 //         - {loss: joint_limits, weight: 100, params: {margin: 0.02}}
 //
 // Loss names and their parameters are checked against the job's loss registry (built-ins,

@@ -48,7 +48,7 @@ struct RefineInputs {
 struct RefineOptions {
   int window = 300;
   int overlap = 30;
-  int iterations = 15;  // Ceres iterations per outer iteration
+  int iterations = 8;  // Ceres iterations per outer iteration
   int outer_iterations = 2;
   double function_tolerance = 1e-7;
   double gradient_tolerance = 1e-10;

@@ -106,6 +106,10 @@ TEST_F(IkeerRefineTest, RaisesEnergyAlignmentOverIkInitAndStaysInsideTheLimits) 
   const curation::Metrics before = Measure(seq_);
   const curation::Metrics after = Measure(refined);
   // The independent measurement: retarget_metrics' NCC on the robot's upper-body links.
+  RecordProperty("ncc_robot_before", std::to_string(before.at("ncc_robot")));
+  RecordProperty("ncc_robot_after", std::to_string(after.at("ncc_robot")));
+  RecordProperty("g_mpjpe_before", std::to_string(before.at("g_mpjpe_m")));
+  RecordProperty("g_mpjpe_after", std::to_string(after.at("g_mpjpe_m")));
   EXPECT_GT(after.at("ncc_robot"), before.at("ncc_robot") + 0.02)
       << "before " << before.at("ncc_robot") << " after " << after.at("ncc_robot");
   EXPECT_GT(own.at("ncc_after"), own.at("ncc_before"));
