@@ -9,6 +9,7 @@ corpus:
 robot: robots/unitree_g1_29dof/robot.yaml
 stages:
   - stage: load
+  - stage: human_plausibility
   - stage: human_fk
   - stage: ik_init
   - stage: retarget_metrics

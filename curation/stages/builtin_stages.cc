@@ -1,6 +1,7 @@
 #include "curation/stages/builtin_stages.h"
 
 #include "curation/stages/load_stage.h"
+#include "filters/human_plausibility_stage.h"
 #include "retarget/stages/human_fk_stage.h"
 #include "retarget/stages/ik_init_stage.h"
 #include "retarget/stages/ikeer_refine_stage.h"
@@ -10,6 +11,7 @@ namespace ikeer::curation {
 
 void RegisterBuiltinStages(StageRegistry* registry) {
   registry->Register(LoadStageInfo());
+  registry->Register(filters::HumanPlausibilityStageInfo());
   registry->Register(retarget::HumanFkStageInfo());
   registry->Register(retarget::IkInitStageInfo());
   registry->Register(retarget::IkeerRefineStageInfo());

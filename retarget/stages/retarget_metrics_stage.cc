@@ -134,6 +134,19 @@ class RetargetMetricsStage : public curation::Stage {
     m["foot_contact_m"] = FootContactDistance(feet, foot_side_, human_contacts, 0.0);
     m["skating_mps"] = SkatingVelocity(feet, fps, 0.0, skating_threshold_);
     m["jerk_mps3"] = Jerk(effectors, fps);
+    // L1 diversity of this sequence, S / T (metrics.md; the corpus value is Σ S / Σ T), over the
+    // pelvis-relative positions of the upper-body links, and of the same 7 human joints.
+    m["l1_diversity_robot"] = T > 0 ? L1DiversitySum(upper_rel) / T : kNaN;
+    {
+      Eigen::MatrixXd h(T, 3 * std::size(kHumanUpper));
+      for (int t = 0; t < T; ++t) {
+        for (size_t i = 0; i < std::size(kHumanUpper); ++i) {
+          h.block<1, 3>(t, 3 * i) =
+              (human.position(t, kHumanUpper[i]) - human.position(t, 0)).transpose();
+        }
+      }
+      m["l1_diversity_human"] = T > 0 ? L1DiversitySum(h) / T : kNaN;
+    }
 
     if (seq.has_audio && seq.audio_energy.size() == T) {
       Eigen::MatrixXd human_upper(T, 3 * std::size(kHumanUpper));

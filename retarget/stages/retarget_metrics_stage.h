@@ -22,6 +22,9 @@
 //                       joint times that limb's scale (a per-sequence stand-in for the corpus
 //                       mean `ikeer eval` uses)
 //   align_human_links   the human's BC over the same 7 joints: the like-for-like reference
+//   l1_diversity_robot, l1_diversity_human  L1 diversity S / T of this sequence (metrics.md;
+//                       corpus value Σ S / Σ T) over the pelvis-relative positions of those 7
+//                       links / joints (m)
 #pragma once
 
 #include "curation/core/stage.h"

@@ -77,6 +77,9 @@ TEST_F(RetargetMetricsStageTest, IkInitOutputIsWithinLimitsOnTheGroundAndTrackin
   // the retargeted motion keeps most of it.
   EXPECT_GT(m.at("ncc_human"), 0.1);
   EXPECT_GT(m.at("ncc_robot"), 0.1);
+  // Diversity: positive, and the robot (scaled to G1 size, ~0.7-0.8 of the human) moves less.
+  EXPECT_GT(m.at("l1_diversity_robot"), 0.0);
+  EXPECT_LT(m.at("l1_diversity_robot"), m.at("l1_diversity_human"));
   for (const char* k : {"align_human", "align_robot", "align_human_links"}) {
     EXPECT_GE(m.at(k), 0.0) << k;
     EXPECT_LE(m.at(k), 1.0) << k;
@@ -91,6 +94,21 @@ TEST_F(RetargetMetricsStageTest, JointViolationIsTheAmountBeyondTheUrdfLimit) {
   const curation::Metrics m = Measure(s);
   EXPECT_NEAR(m.at("joint_violation_max_rad"), 0.1, 1e-12);
   EXPECT_NEAR(m.at("joint_violation_frames"), 2.0 / s.frames(), 1e-12);
+}
+
+TEST_F(RetargetMetricsStageTest, DiversityIsTheMeanAbsoluteDeviationOfTheLinks) {
+  // A rigid translation of the whole robot changes no pelvis-relative position: same diversity;
+  // a robot frozen in its first frame has none.
+  Sequence moved = seq_, frozen = seq_;
+  moved.robot.p_WR.col(0).array() += 1.0;
+  for (int t = 0; t < frozen.frames(); ++t) {
+    frozen.robot.q.row(t) = seq_.robot.q.row(0);
+    frozen.robot.p_WR.row(t) = seq_.robot.p_WR.row(0);
+    frozen.robot.R_WR[t] = seq_.robot.R_WR[0];
+  }
+  EXPECT_NEAR(Measure(moved).at("l1_diversity_robot"), Measure(seq_).at("l1_diversity_robot"),
+              1e-9);
+  EXPECT_NEAR(Measure(frozen).at("l1_diversity_robot"), 0.0, 1e-12);
 }
 
 TEST_F(RetargetMetricsStageTest, LiftedRobotNeverTouchesSoSkatingIsNaNNotZero) {
