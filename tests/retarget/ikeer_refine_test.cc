@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/run_fixture.h"
+#include "common/stage_harness.h"
 #include "curation/core/diagnostics.h"
 #include "curation/job_config.h"
 #include "curation/stages/builtin_stages.h"
@@ -37,47 +38,15 @@ constexpr int kSeed = 31;
 
 fs::path Corpus() { return testing::DemoCorpus(kSequences, kSeconds, kSeed); }
 
-// The id of the corpus's first clean sequence (the generator's truth says which are clean).
-std::string CleanId() {
-  const auto defects = nlohmann::json::parse(testing::ReadTextFile(Corpus() / "defects.json"));
-  for (const auto& d : defects["sequences"]) {
-    if (d.value("defect", "clean") == "clean") return d["id"].get<std::string>();
-  }
-  return "";
-}
-
 class IkeerRefineTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    curation::RegisterBuiltinStages(&registry_);
-    resources_.config_dir = (testing::SourceDir() / "configs").string();
-    resources_.robot = std::make_shared<RobotDescription>(
-        LoadRobotDescription(testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
-    io::Beat2Corpus c = io::Beat2Corpus::Open(Corpus().string());
-    for (const auto& ref : c.sequences()) {
-      if (ref.id == CleanId()) seq_.ref = ref;
-    }
-    ASSERT_FALSE(seq_.ref.id.empty());
-    for (const char* name : {"load", "human_fk", "ik_init"}) {
-      ASSERT_EQ(Make(name)->Process(seq_).decision, Decision::kKeep) << name;
-    }
+    seq_ = harness_.CleanSequence(Corpus(), {"load", "human_fk", "ik_init"});
   }
 
   std::unique_ptr<curation::Stage> Make(const std::string& name,
                                         const std::vector<std::string>& overrides = {}) {
-    const curation::StageInfo* info = registry_.Find(name);
-    Params p = curation::DefaultParams(info->params);
-    if (!overrides.empty()) {
-      YAML::Node n;
-      for (const std::string& o : overrides) {
-        const size_t eq = o.find('=');
-        n[o.substr(0, eq)] = YAML::Load(o.substr(eq + 1));
-      }
-      curation::Diagnostics d;
-      p = curation::ResolveParams(info->params, n, name, &d);
-      d.ThrowIfAny();
-    }
-    return info->create(p, resources_);
+    return harness_.Make(name, overrides);
   }
 
   // Runs ikeer_refine on a copy of the ik_init sequence.
@@ -89,14 +58,9 @@ class IkeerRefineTest : public ::testing::Test {
     return s;
   }
 
-  curation::Metrics Measure(Sequence seq) {
-    curation::StageResult r = Make("retarget_metrics")->Process(seq);
-    EXPECT_EQ(r.decision, Decision::kKeep) << r.details;
-    return r.metrics;
-  }
+  curation::Metrics Measure(Sequence seq) { return harness_.Measure(std::move(seq)); }
 
-  curation::StageRegistry registry_;
-  curation::JobResources resources_;
+  testing::StageHarness harness_;
   Sequence seq_;
 };
 
@@ -117,7 +81,7 @@ TEST_F(IkeerRefineTest, RaisesEnergyAlignmentOverIkInitAndStaysInsideTheLimits) 
   // Tracking stays close: the refinement trades little position error for the alignment.
   EXPECT_LT(after.at("g_mpjpe_m"), 1.5 * before.at("g_mpjpe_m"));
   // Every joint inside its URDF limits, checked against the URDF figures directly.
-  const RobotModel& model = resources_.robot->model;
+  const RobotModel& model = harness_.resources().robot->model;
   for (int t = 0; t < refined.robot.frames(); ++t) {
     for (int j = 0; j < model.num_q(); ++j) {
       ASSERT_GE(refined.robot.q(t, j), model.joint(j).lower) << "frame " << t << " joint " << j;
@@ -257,7 +221,8 @@ TEST(ExampleLossPlugin, PullsThePelvisAndBadPluginsAreClearErrors) {
     const fs::path path = dir / (name + ".yaml");
     testing::WriteTextFile(
         path,
-        "corpus: {path: " + Corpus().string() + ", ids: [" + CleanId() + "]}\nrobot: " +
+        "corpus: {path: " + Corpus().string() + ", ids: [" +
+            testing::StageHarness::CleanSequenceId(Corpus()) + "]}\nrobot: " +
             (testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml").string() +
             "\nplugins: [" + plugins +
             "]\nstages:\n  - stage: load\n  - stage: human_fk\n  - stage: ik_init\n"

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/run_fixture.h"
+#include "common/stage_harness.h"
 #include "curation/stages/builtin_stages.h"
 #include "io/beat2_corpus.h"
 #include "retarget/robot_description.h"
@@ -25,41 +26,12 @@ using curation::Sequence;
 class RetargetMetricsStageTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    curation::RegisterBuiltinStages(&registry_);
-    resources_.config_dir = (testing::SourceDir() / "configs").string();
-    resources_.robot = std::make_shared<RobotDescription>(
-        LoadRobotDescription(testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
-    // A clean demo sequence (the generator's truth says which are clean).
-    const fs::path corpus = testing::DemoCorpus(4, 8, 21);
-    io::Beat2Corpus c = io::Beat2Corpus::Open(corpus.string());
-    const auto defects = nlohmann::json::parse(testing::ReadTextFile(corpus / "defects.json"));
-    for (const auto& d : defects["sequences"]) {
-      if (d.value("defect", "clean") != "clean") continue;
-      for (const auto& ref : c.sequences()) {
-        if (ref.id == d["id"]) seq_.ref = ref;
-      }
-      break;
-    }
-    ASSERT_FALSE(seq_.ref.id.empty());
-    for (const char* name : {"load", "human_fk", "ik_init"}) {
-      auto stage = Make(name);
-      ASSERT_EQ(stage->Process(seq_).decision, Decision::kKeep) << name;
-    }
+    seq_ = harness_.CleanSequence(testing::DemoCorpus(4, 8, 21), {"load", "human_fk", "ik_init"});
   }
 
-  std::unique_ptr<curation::Stage> Make(const std::string& name) {
-    const curation::StageInfo* info = registry_.Find(name);
-    return info->create(curation::DefaultParams(info->params), resources_);
-  }
+  curation::Metrics Measure(Sequence seq) { return harness_.Measure(std::move(seq)); }
 
-  curation::Metrics Measure(Sequence seq) {
-    curation::StageResult r = Make("retarget_metrics")->Process(seq);
-    EXPECT_EQ(r.decision, Decision::kKeep) << r.details;
-    return r.metrics;
-  }
-
-  curation::StageRegistry registry_;
-  curation::JobResources resources_;
+  testing::StageHarness harness_;
   Sequence seq_;
 };
 
@@ -88,7 +60,7 @@ TEST_F(RetargetMetricsStageTest, IkInitOutputIsWithinLimitsOnTheGroundAndTrackin
 
 TEST_F(RetargetMetricsStageTest, JointViolationIsTheAmountBeyondTheUrdfLimit) {
   Sequence s = seq_;
-  const auto& knee = resources_.robot->model.joint(3);  // left_knee_joint
+  const auto& knee = harness_.resources().robot->model.joint(3);  // left_knee_joint
   s.robot.q(10, 3) = knee.upper + 0.1;
   s.robot.q(20, 3) = knee.lower - 0.05;
   const curation::Metrics m = Measure(s);
