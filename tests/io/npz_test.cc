@@ -7,7 +7,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -265,13 +264,8 @@ TEST_F(NpzTest, ReadsEveryDtypeStoredDeflatedStreamedAndZip64) {
 TEST_F(NpzTest, ReadsBeat2ShapedFiles) {
   for (const std::string file : {"beat2_stored.npz", "beat2_deflated.npz"}) {
     SCOPED_TRACE(file);
-    const auto start = std::chrono::steady_clock::now();
+    // Read speed belongs in `ikeer bench`, not in a unit test.
     const NpzFile npz = NpzFile::Read(Path(file));
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    ::testing::Test::RecordProperty(file + "_read_ms", std::to_string(ms));
-    // ~3 MB: memory speed is a few ms; a per-byte slow path would take far longer.
-    EXPECT_LT(ms, 1500.0);
     EXPECT_EQ(npz.Keys(),
               (std::vector<std::string>{"betas", "expressions", "gender", "mocap_frame_rate",
                                         "model", "poses", "trans"}));
