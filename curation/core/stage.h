@@ -33,6 +33,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curation/core/job_resources.h"
@@ -50,6 +51,16 @@ struct StageResult {
   std::string reason;
   std::string details;
   Metrics metrics;
+  // For a Drop whose cause is local in time (a one-second glitch, a stretch of floating): the
+  // frames at fault, sorted and disjoint (frame_ranges.h builds them from a per-frame mask).
+  // Under the job's `trim` policy the engine cuts these out and keeps the clean pieces that are
+  // long enough instead of losing the whole sequence; empty = the whole sequence is at fault.
+  std::vector<FrameRange> bad_frames = {};
+
+  StageResult&& WithBadFrames(std::vector<FrameRange> ranges) && {
+    bad_frames = std::move(ranges);
+    return std::move(*this);
+  }
 
   static StageResult Keep(Metrics metrics = {}) {
     return {Decision::kKeep, "", "", std::move(metrics)};
