@@ -63,3 +63,10 @@ if(IKEER_CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/tools/check-format
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
+
+# `ikeer submit` on a real one-node Slurm cluster started on localhost (tests/slurm): needs root
+# to install slurm-wlm/munge and start the daemons; skipped (exit 77) otherwise.
+add_test(NAME slurm_cluster
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh
+                 $<TARGET_FILE:ikeer> ${PROJECT_SOURCE_DIR} ${IKEER_PYTHON})
+set_tests_properties(slurm_cluster PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
