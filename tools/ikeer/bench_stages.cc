@@ -1,0 +1,183 @@
+#include "tools/ikeer/bench_stages.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <optional>
+
+#include "curation/core/stage.h"
+#include "curation/core/stage_registry.h"
+#include "curation/job_config.h"
+#include "curation/runner.h"
+#include "curation/stages/builtin_stages.h"
+#include "io/beat2_corpus.h"
+#include "io/error.h"
+#include "retarget/ground_contact.h"
+#include "retarget/human_scaling.h"
+#include "retarget/keypoint_map.h"
+#include "retarget/retarget_targets.h"
+#include "retarget/robot_description.h"
+#include "retarget/smplx_body_model.h"
+#include "retarget/stages/keypoint_map_path.h"
+#include "retarget/stages/losses/builtin_losses.h"
+#include "retarget/stages/losses/loss_registry.h"
+
+namespace ikeer::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using curation::Decision;
+using curation::Params;
+using curation::Sequence;
+
+constexpr char kLoad[] = "load";
+constexpr char kHumanFk[] = "human_fk";
+constexpr char kIkInit[] = "ik_init";
+constexpr char kRefine[] = "ikeer_refine";
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Runs one stage on `seq`, adding its time to `timing` when it keeps the sequence.
+bool TimedProcess(curation::Stage* stage, Sequence* seq, StageTiming* timing) {
+  const double cpu0 = ThreadCpuSeconds();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const curation::StageResult r = stage->Process(*seq);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double cpu = ThreadCpuSeconds() - cpu0;
+  if (r.decision != Decision::kKeep) {
+    ++timing->failed;
+    return false;
+  }
+  ++timing->sequences;
+  timing->frames += seq->frames();
+  timing->wall_s += wall;
+  timing->cpu_s += cpu;
+  return true;
+}
+
+}  // namespace
+
+void StageTiming::Add(const StageTiming& o) {
+  sequences += o.sequences;
+  frames += o.frames;
+  failed += o.failed;
+  wall_s += o.wall_s;
+  cpu_s += o.cpu_s;
+}
+
+void StageBenchResult::Add(const StageBenchResult& o) {
+  ik_init.Add(o.ik_init);
+  refine.Add(o.refine);
+  kdl.Add(o.kdl);
+  unprepared += o.unprepared;
+}
+
+struct StageBench::Impl {
+  curation::StageRegistry registry;
+  std::shared_ptr<retarget::LossRegistry> losses = std::make_shared<retarget::LossRegistry>();
+  curation::JobConfig job;
+  curation::JobResources resources;
+  bool refine_from_job = false;
+  std::unique_ptr<curation::Stage> load, human_fk, ik_init, refine;
+  std::optional<retarget::KeypointMap> map;  // ik_init's, for the KDL peer's targets
+  retarget::FootContactOptions contact_options;
+  std::unique_ptr<KdlLimbPeer> kdl;
+
+  // The job's parameters for `stage` (its first entry), or the stage's defaults.
+  Params ParamsFor(const std::string& stage, bool* from_job = nullptr) const {
+    for (const curation::StageConfig& s : job.stages) {
+      if (s.stage == stage) {
+        if (from_job != nullptr) *from_job = true;
+        return s.params;
+      }
+    }
+    const curation::StageInfo* info = registry.Find(stage);
+    if (info == nullptr) throw Error("bench: no stage '" + stage + "' is registered");
+    return curation::DefaultParams(info->params);
+  }
+
+  std::unique_ptr<curation::Stage> Make(const std::string& stage, const Params& p) const {
+    return registry.Find(stage)->create(p, resources);
+  }
+
+  Impl(const std::string& job_file, const fs::path& corpus, const fs::path& scratch) {
+    curation::RegisterBuiltinStages(&registry);
+    retarget::RegisterBuiltinLosses(losses.get());
+    const std::vector<std::string> overrides = {"corpus.path=" + corpus.string(),
+                                                "output.dir=" + scratch.string()};
+    curation::LoadJobPlugins(job_file, overrides, &registry, losses.get());
+    job = curation::LoadJobConfig(job_file, overrides, registry, losses.get());
+    // The resources `ikeer run` builds (curation/runner.cc), minus the run folder's hashes.
+    resources.losses = losses;
+    resources.config_dir = job.base_dir;
+    resources.output_dir = scratch.string();
+    resources.cache_dir = (scratch / "cache").string();
+    if (job.robot.empty()) throw Error("bench: job " + job.file + " has no robot");
+    resources.robot =
+        std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
+    if (!job.body_model.empty()) {
+      resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
+          retarget::SmplxBodyModel::Load(job.body_model));
+    }
+    load = Make(kLoad, ParamsFor(kLoad));
+    human_fk = Make(kHumanFk, ParamsFor(kHumanFk));
+    const Params ik_params = ParamsFor(kIkInit);
+    ik_init = Make(kIkInit, ik_params);
+    refine = Make(kRefine, ParamsFor(kRefine, &refine_from_job));
+    map.emplace(retarget::KeypointMap::Load(
+        retarget::ResolveKeypointMapPath(ik_params, resources, kIkInit), *resources.robot));
+    contact_options.max_step_m = ik_params.GetDouble("contact_max_step_m");
+    contact_options.height_band_m = ik_params.GetDouble("contact_height_band_m");
+    kdl = std::make_unique<KdlLimbPeer>(*resources.robot, *map);
+  }
+
+  StageBenchResult Run() {
+    const io::Beat2Corpus corpus = io::Beat2Corpus::Open(job.corpus.path);
+    const io::CorpusSelection selection{job.corpus.splits, job.corpus.speakers, job.corpus.ids,
+                                        job.corpus.exclude_ids, job.corpus.limit};
+    StageBenchResult result;
+    for (const io::SequenceRef& ref : corpus.Select(selection)) {
+      Sequence seq;
+      seq.ref = ref;
+      if (load->Process(seq).decision != Decision::kKeep ||
+          human_fk->Process(seq).decision != Decision::kKeep) {
+        ++result.unprepared;
+        continue;
+      }
+      if (!TimedProcess(ik_init.get(), &seq, &result.ik_init)) continue;
+      // The KDL peer on the same targets as ik_init (rebuilt untimed: the same functions).
+      const retarget::HumanKeypoints& human = *seq.human;
+      const retarget::FootContacts contacts = retarget::DetectFootContacts(human, contact_options);
+      const retarget::HumanScaling scaling = retarget::ComputeHumanScaling(*map, human.skeleton());
+      const retarget::RetargetTargets targets =
+          retarget::ComputeRetargetTargets(*map, scaling, human, contacts);
+      result.kdl.Add(kdl->Solve(targets, seq.robot));
+      TimedProcess(refine.get(), &seq, &result.refine);
+    }
+    return result;
+  }
+};
+
+StageBench::StageBench(const std::string& job_file, const fs::path& corpus, const fs::path& scratch)
+    : impl_(std::make_unique<Impl>(job_file, corpus, scratch)) {}
+
+StageBench::~StageBench() = default;
+
+StageBenchResult StageBench::Run() { return impl_->Run(); }
+
+bool StageBench::refine_from_job() const { return impl_->refine_from_job; }
+
+std::vector<std::string> StageBench::job_stages() const {
+  std::vector<std::string> names;
+  for (const curation::StageConfig& s : impl_->job.stages) names.push_back(s.stage);
+  return names;
+}
+
+std::vector<KdlLimbInfo> StageBench::kdl_limbs() const { return impl_->kdl->limbs(); }
+
+}  // namespace ikeer::bench
