@@ -1,0 +1,252 @@
+#include "curation/eval/eval_runner.h"
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "curation/core/diagnostics.h"
+#include "curation/eval/eval_config.h"
+#include "curation/eval/eval_outputs.h"
+#include "curation/html_report.h"
+#include "curation/job_config.h"
+#include "curation/run_layout.h"
+#include "io/beat2_corpus.h"
+#include "retarget/robot_description.h"
+#include "retarget/smplx_body_model.h"
+#include "retarget/stages/losses/builtin_losses.h"
+
+namespace ikeer::curation {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr char kMetricsStage[] = "retarget_metrics";
+
+// A variant whose job file loaded and checked, ready to run.
+struct PreparedVariant {
+  EvalVariantConfig config;
+  JobConfig job;
+  std::shared_ptr<const retarget::RobotDescription> robot;
+  std::string metrics_stage;  // id of its (last) retarget_metrics stage
+  fs::path run_dir;
+};
+
+std::string Where(size_t i) { return "variants[" + std::to_string(i) + "]"; }
+
+// Settings of an earlier run in `run_dir` that RunJob would refuse to resume (checked here so
+// the refusal comes before any variant runs). Empty when it may resume.
+std::string ResumeConflict(const fs::path& run_dir, const JobConfig& job) {
+  const fs::path path = RunLayout{run_dir}.run_json();
+  if (!fs::exists(path)) return "";
+  json old;
+  try {
+    std::ifstream in(path);
+    old = json::parse(in);
+  } catch (const std::exception& e) {
+    return path.string() + " is unreadable (" + e.what() + "); use --restart";
+  }
+  const std::string hash = old.value("config_hash", "");
+  if (hash != job.Hash()) {
+    return run_dir.string() + " holds a run of this variant with other settings (config hash " +
+           hash.substr(0, 12) + ", now " + job.Hash().substr(0, 12) +
+           "); use --restart to start it over, or another --out";
+  }
+  return "";
+}
+
+// fps of a complete run from its stats.json: frames ÷ stage seconds summed over workers.
+double StatsFps(const fs::path& run_dir) {
+  std::ifstream in(run_dir / "stats.json");
+  if (!in) return 0.0;
+  const json stats = json::parse(in, nullptr, false);
+  if (stats.is_discarded() || !stats.contains("frames") || !stats.contains("stages")) return 0.0;
+  double seconds = 0.0;
+  for (const json& s : stats["stages"]) seconds += s.value("seconds", 0.0);
+  const double frames = stats["frames"].value("in", 0.0);
+  return seconds > 0.0 ? frames / seconds : 0.0;
+}
+
+const StageConfig* FindStage(const JobConfig& job, const std::string& stage) {
+  const StageConfig* found = nullptr;
+  for (const StageConfig& s : job.stages) {
+    if (s.stage == stage) found = &s;
+  }
+  return found;
+}
+
+// The `load` and `human_fk` stages of `job` (its parameters, or the defaults when the job has
+// no such stage), as a HumanLoader.
+HumanLoader MakeHumanLoader(const JobConfig& job, const StageRegistry& registry,
+                            const JobResources& resources) {
+  std::vector<std::pair<std::string, std::shared_ptr<Stage>>> stages;
+  for (const char* name : {"load", "human_fk"}) {
+    const StageInfo* info = registry.Find(name);
+    if (info == nullptr) throw Error(std::string("eval: no stage '") + name + "' registered");
+    const StageConfig* sc = FindStage(job, name);
+    const Params params = sc != nullptr ? sc->params : DefaultParams(info->params);
+    stages.emplace_back(name, std::shared_ptr<Stage>(info->create(params, resources)));
+  }
+  return [stages](const io::SequenceRef& ref) {
+    Sequence seq;
+    seq.ref = ref;
+    for (const auto& [name, stage] : stages) {
+      const StageResult r = stage->Process(seq);
+      if (r.decision != Decision::kKeep) {
+        throw Error("eval: stage " + name + " did not keep sequence " + ref.id + " (" + r.reason +
+                    ": " + r.details + ")");
+      }
+    }
+    return seq;
+  };
+}
+
+}  // namespace
+
+EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry, std::ostream* log) {
+  const EvalConfig config = LoadEvalConfig(options.config_file);
+  Diagnostics d(config.file);
+  std::vector<Diagnostic> job_problems;  // from the variants' own files
+
+  // ---- check everything before any run ---------------------------------------------------
+  const std::string out = options.out_dir.empty()
+                              ? config.out_dir
+                              : fs::absolute(options.out_dir).lexically_normal().string();
+  if (out.empty()) d.Add(0, "output.dir", "no output folder: set output.dir or --out");
+  try {
+    io::Beat2Corpus::Open(config.corpus.path);
+  } catch (const Error& e) {
+    d.Add(0, "corpus.path", e.what());
+  }
+  const std::vector<std::string> overrides = CorpusOverrides(config.corpus);
+  std::vector<PreparedVariant> variants;
+  StageRegistry first_registry;  // the first variant's stages (plug-ins included)
+  for (size_t i = 0; i < config.variants.size(); ++i) {
+    PreparedVariant v;
+    v.config = config.variants[i];
+    v.run_dir = fs::path(out) / "variants" / v.config.label;
+    StageRegistry stages = registry;
+    auto losses = std::make_shared<retarget::LossRegistry>();
+    retarget::RegisterBuiltinLosses(losses.get());
+    try {
+      LoadJobPlugins(v.config.job_file, overrides, &stages, losses.get());
+      v.job = LoadJobConfig(v.config.job_file, overrides, stages, losses.get());
+    } catch (const ConfigError& e) {
+      job_problems.insert(job_problems.end(), e.diagnostics().begin(), e.diagnostics().end());
+      continue;
+    }
+    const std::string what = "job " + v.config.job_file;
+    if (const StageConfig* m = FindStage(v.job, kMetricsStage)) {
+      v.metrics_stage = m->id;
+    } else {
+      d.Add(v.config.line, Where(i),
+            what + " has no retarget_metrics stage (the table is made of its metrics)");
+    }
+    if (v.job.robot.empty()) {
+      d.Add(v.config.line, Where(i), what + " has no robot");
+    } else {
+      try {
+        v.robot = std::make_shared<retarget::RobotDescription>(
+            retarget::LoadRobotDescription(v.job.robot));
+      } catch (const Error& e) {
+        d.Add(v.config.line, Where(i), what + ": robot: " + e.what());
+      }
+    }
+    if (!out.empty() && !options.restart) {
+      const std::string conflict = ResumeConflict(v.run_dir, v.job);
+      if (!conflict.empty()) d.Add(v.config.line, Where(i), conflict);
+    }
+    if (variants.empty()) first_registry = stages;
+    variants.push_back(std::move(v));
+  }
+  JobResources human_resources;
+  HumanLoader load_human;
+  if (job_problems.empty() && d.empty()) {
+    const JobConfig& job = variants.front().job;
+    human_resources.robot = variants.front().robot;
+    human_resources.config_dir = job.base_dir;
+    try {
+      if (!job.body_model.empty()) {
+        human_resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
+            retarget::SmplxBodyModel::Load(job.body_model));
+      }
+      load_human = MakeHumanLoader(job, first_registry, human_resources);
+    } catch (const Error& e) {
+      d.Add(variants.front().config.line, Where(0), e.what());
+    }
+  }
+  if (!job_problems.empty() || !d.empty()) {
+    std::vector<Diagnostic> all = d.items();
+    all.insert(all.end(), job_problems.begin(), job_problems.end());
+    throw ConfigError(all);
+  }
+
+  // ---- run the variants ------------------------------------------------------------------
+  EvalSummary summary;
+  summary.out_dir = out;
+  fs::create_directories(out);
+  const int threads = options.threads >= 0 ? options.threads : static_cast<int>(config.threads);
+  EvalTableInputs inputs;
+  inputs.corpus_root = config.corpus.path;
+  inputs.load_human = load_human;
+  inputs.align_mode = config.align_mode;
+  std::vector<std::pair<double, std::string>> speeds;
+  for (const PreparedVariant& v : variants) {
+    RunOptions run;
+    run.config_file = v.config.job_file;
+    run.overrides = overrides;
+    run.out_dir = v.run_dir.string();
+    run.threads = threads;
+    run.progress = options.progress;
+    run.restart = options.restart;
+    StageRegistry stages = registry;  // RunJob loads the job's plug-ins into it
+    const RunSummary s = RunJob(run, &stages);
+    if (s.pending > 0 || !s.merged) {
+      throw Error("eval: the run of variant " + v.config.label + " in " + s.out_dir +
+                  " did not finish (" + std::to_string(s.pending) + " pending)");
+    }
+    WriteHtmlReport(v.run_dir);
+    const bool timed = s.processed > 0 && s.seconds > 0.0;
+    speeds.emplace_back(timed ? static_cast<double>(s.frames) / s.seconds : StatsFps(v.run_dir),
+                        timed ? "run" : "stats");
+    if (log != nullptr) {
+      *log << "variant " << v.config.label << ": " << s.selected << " sequences (" << s.already_done
+           << " done before, " << s.processed << " now, " << s.frames << " frames in " << s.seconds
+           << " s); kept " << s.kept << ", dropped " << s.dropped << ", failed " << s.failed
+           << "\n";
+    }
+    summary.runs.push_back(s);
+    inputs.variants.push_back({v.config.label, v.run_dir, v.metrics_stage, v.robot});
+  }
+
+  // ---- the table and its files -----------------------------------------------------------
+  summary.table = ComputeEvalTable(inputs);
+  for (size_t i = 0; i < summary.table.rows.size(); ++i) {
+    summary.table.rows[i].fps = speeds[i].first;
+    summary.table.rows[i].fps_source = speeds[i].second;
+  }
+  EvalDescription description;
+  description.name = config.name;
+  description.command =
+      options.command.empty() ? "ikeer eval " + options.config_file : options.command;
+  description.corpus = config.corpus.path;
+  description.threads = threads;
+  for (const PreparedVariant& v : variants) {
+    description.job_files.push_back(
+        fs::path(v.config.job_file).lexically_relative(config.base_dir).string());
+  }
+  const RunLayout layout{out};
+  summary.json_path = (layout.root / "eval.json").string();
+  summary.markdown_path = (layout.root / "eval.md").string();
+  WriteFileAtomic(summary.json_path, EvalJson(summary.table, description).dump(2) + "\n");
+  WriteFileAtomic(summary.markdown_path, EvalMarkdown(summary.table, description));
+  ReportOptions report;
+  report.output = layout.root / "report.html";
+  report.extra_sections.push_back(
+      {"eval", "Evaluation", EvalHtmlSection(summary.table, description)});
+  summary.report_path = WriteHtmlReport(variants.front().run_dir, report).string();
+  return summary;
+}
+
+}  // namespace ikeer::curation
