@@ -171,13 +171,17 @@ class Page {
     body += Reasons();
     body += Metrics();
     body += Worst();
+    body += Workspace();
     for (const ReportSection& s : opt_.extra_sections) {
       body += "<section id=\"" + s.id + "\" class=\"extra\"><h2>" + EscapeXml(s.title) + "</h2>\n" +
               s.html + "\n</section>\n";
     }
-    body += "<footer>Written by ikeer " + EscapeXml(IKEER_VERSION) +
-            " (<code>ikeer report</code>) from run.json, stats.json, manifest.jsonl and "
-            "rejected.jsonl of this run folder.</footer>\n";
+    body +=
+        "<footer>Written by ikeer " + EscapeXml(IKEER_VERSION) +
+        " (<code>ikeer report</code>) from run.json, stats.json, manifest.jsonl and "
+        "rejected.jsonl" +
+        std::string(HasWorkspace() ? " (and workspace/ from <code>ikeer workspace</code>)" : "") +
+        " of this run folder.</footer>\n";
 
     const std::string job = AsString(Member(in_.run, "job_name"));
     std::string page = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n";
@@ -192,7 +196,7 @@ class Page {
   std::string Where(const std::string& key) const { return stats_path_ + ": " + key; }
 
   void CheckSections() const {
-    std::set<std::string> ids = {"summary", "funnel", "reasons", "metrics", "worst"};
+    std::set<std::string> ids = {"summary", "funnel", "reasons", "metrics", "worst", "workspace"};
     for (const ReportSection& s : opt_.extra_sections) {
       const bool valid = !s.id.empty() && std::all_of(s.id.begin(), s.id.end(), [](char c) {
         return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
@@ -282,6 +286,7 @@ class Page {
     h += "<nav><a href=\"#funnel\">Stage funnel</a> · <a href=\"#reasons\">Drop and fail "
          "reasons</a> · <a href=\"#metrics\">Metric distributions</a> · <a href=\"#worst\">Worst "
          "sequences</a>";
+    if (HasWorkspace()) h += " · <a href=\"#workspace\">Workspace</a>";
     for (const ReportSection& s : opt_.extra_sections) {
       h += " · <a href=\"#" + s.id + "\">" + EscapeXml(s.title) + "</a>";
     }
@@ -569,6 +574,56 @@ class Page {
     return h + "</table>\n</section>\n";
   }
 
+  bool HasWorkspace() const { return !in_.workspace_svg.empty() || in_.workspace.is_object(); }
+
+  // The robot's reach vs the human's (`ikeer workspace`): the numbers of workspace.json, then
+  // its picture inline.
+  std::string Workspace() const {
+    if (!HasWorkspace()) return "";
+    const std::string where = (in_.out_dir / "workspace" / "workspace.json").string();
+    std::string h = "<section id=\"workspace\"><h2>Workspace</h2>\n";
+    const json& w = in_.workspace;
+    if (w.is_object()) {
+      const json& opt = Member(w, "options");
+      const json& seqs = Member(w, "sequences");
+      const int64_t n_seq = seqs.is_array() ? static_cast<int64_t>(seqs.size()) : 0;
+      h += "<p>Reachability maps (OctoMap, <code>workspace/&lt;point&gt;.bt</code>) of the "
+           "robot's wrists in its pelvis frame, from " +
+           std::to_string(AsCount(Member(opt, "samples"), where + ": options.samples")) +
+           " joint-space samples each at " +
+           EscapeXml(FormatNumber(AsNumber(Member(opt, "resolution_m"), where))) +
+           " m leaves, against the scaled human wrist targets of the first " +
+           std::to_string(n_seq) +
+           " sequence(s) of the corpus. A target is outside when no "
+           "reachable leaf lies within " +
+           EscapeXml(FormatNumber(AsNumber(Member(opt, "tolerance_m"), where))) + " m of it.</p>\n";
+      h += "<table id=\"workspace-table\"><tr><th>wrist</th><th>robot point</th><th>frames</th>"
+           "<th>outside</th><th>fraction outside</th></tr>\n";
+      const json& effectors = Member(w, "effectors");
+      if (effectors.is_array()) {
+        for (const json& e : effectors) {
+          const int64_t frames = AsCount(Member(e, "frames"), where + ": effectors[].frames");
+          const int64_t outside = AsCount(Member(e, "outside"), where + ": effectors[].outside");
+          h += "<tr data-keypoint=\"" + EscapeXml(AsString(Member(e, "keypoint"))) + "\">" +
+               Td(EscapeXml(AsString(Member(e, "keypoint")))) +
+               Td("<code>" + EscapeXml(AsString(Member(e, "point"))) + "</code>") + Num(frames) +
+               Num(outside) + Td(Percent(static_cast<double>(outside), frames), "num") + "</tr>\n";
+        }
+      }
+      const int64_t frames = AsCount(Member(w, "frames"), where + ": frames");
+      const int64_t any = AsCount(Member(w, "frames_any_outside"), where + ": frames_any_outside");
+      h += "<tr data-keypoint=\"any\"><td>any wrist</td><td></td>" + Num(frames) + Num(any) +
+           Td(Percent(static_cast<double>(any), frames), "num") + "</tr>\n</table>\n";
+    }
+    if (!in_.workspace_svg.empty()) {
+      h += "<figure class=\"workspace\">" + in_.workspace_svg +
+           "<figcaption>Green: the robot's reachable wrist positions projected on the side and "
+           "front planes (darker: more reachable leaves along the line of sight). Dots: the "
+           "scaled human wrist targets, red when outside the map.</figcaption></figure>\n";
+    }
+    return h + "</section>\n";
+  }
+
   static std::string Css() {
     return "<style>\n"
            "body{font-family:sans-serif;font-size:14px;color:#222;margin:1.5em auto;"
@@ -592,6 +647,7 @@ class Page {
            ".grid{display:flex;flex-wrap:wrap;gap:10px}"
            "figure.metric{margin:0;border:1px solid #e3e3e3;padding:6px;width:300px}\n"
            "figcaption{font-size:.85em;color:#444}.na{color:#a93226}\n"
+           "figure.workspace{margin:.6em 0}figure.workspace svg{max-width:100%;height:auto}\n"
            "pre{background:#f6f6f6;padding:.6em;overflow:auto;max-height:30em}\n"
            "footer{margin-top:2em;color:#777;font-size:.85em}\n"
            "</style>\n";
@@ -635,6 +691,29 @@ ReportInputs LoadReportInputs(const fs::path& out_dir) {
   if (!in.stats.is_object()) throw Error(stats.string() + ": expected a JSON object");
   in.manifest = ReadJsonl(out_dir / "manifest.jsonl");
   in.rejected = ReadJsonl(out_dir / "rejected.jsonl");
+  // `ikeer workspace` outputs, when the folder has them.
+  const fs::path svg = out_dir / "workspace" / "workspace.svg";
+  if (fs::exists(svg, ec)) {
+    std::ifstream f(svg, std::ios::binary);
+    if (!f) throw Error(svg.string() + ": cannot open");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    std::string text = ss.str();
+    // Inline: drop an XML declaration or comments before the element; the page stays
+    // well-formed only if the file is exactly one <svg> element.
+    const size_t begin = text.find("<svg");
+    const size_t end = text.rfind("</svg>");
+    if (begin == std::string::npos || end == std::string::npos || end < begin ||
+        text.find_first_not_of(" \t\r\n", end + 6) != std::string::npos) {
+      throw Error(svg.string() + ": not an <svg> element");
+    }
+    in.workspace_svg = text.substr(begin, end + 6 - begin);
+  }
+  const fs::path ws_json = out_dir / "workspace" / "workspace.json";
+  if (fs::exists(ws_json, ec)) {
+    in.workspace = ReadJsonFile(ws_json);
+    if (!in.workspace.is_object()) throw Error(ws_json.string() + ": expected a JSON object");
+  }
   return in;
 }
 

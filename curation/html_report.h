@@ -4,11 +4,14 @@
 //
 //   run.json, stats.json, manifest.jsonl, rejected.jsonl  (required)
 //   reports/<id>.json                                      (linked to when present)
+//   workspace/workspace.svg, workspace/workspace.json      (`ikeer workspace`; shown when present)
 //
 // Sections: header with totals and an "incomplete run" banner; the stage funnel (SVG bars and
 // a table with counts and time per stage); drop/fail reasons with example sequences; one
 // histogram per numeric metric of the kept sequences; the worst kept sequences per metric;
-// then any extra sections the caller passes in (e.g. `ikeer eval` adds its own).
+// the robot's workspace (the picture inline, the fraction of human wrist targets outside the
+// reachability maps per wrist) when the folder has one; then any extra sections the caller
+// passes in (e.g. `ikeer eval` adds its own).
 //
 // Conventions the page states in its header:
 //  - a metric value of null (NaN when written) means "not defined for this sequence" (e.g.
@@ -56,11 +59,17 @@ struct ReportInputs {
   nlohmann::json stats;                  // stats.json
   std::vector<nlohmann::json> manifest;  // manifest.jsonl rows (kept sequences)
   std::vector<nlohmann::json> rejected;  // rejected.jsonl rows (dropped and failed)
+  // `ikeer workspace` outputs: the <svg> element of workspace/workspace.svg ("" when absent)
+  // and workspace/workspace.json (null when absent).
+  std::string workspace_svg;
+  nlohmann::json workspace;
 };
 
 // Reads and checks a run folder. Throws ikeer::Error naming the path when it is not a run
 // folder (no run.json) or a listing is missing, and "<file>:<line>: ..." when a JSONL line is
-// malformed or a row lacks what the report needs (a string "id", an object "metrics").
+// malformed or a row lacks what the report needs (a string "id", an object "metrics"), and
+// when workspace/workspace.svg is not one <svg> element or workspace/workspace.json is not a
+// JSON object.
 ReportInputs LoadReportInputs(const std::filesystem::path& out_dir);
 
 // Renders the page. `page_dir` is the folder the page will be written to (links to

@@ -32,7 +32,8 @@ RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml) {
   const YamlReader reader(robot_yaml);
   const YAML::Node root = reader.Load();
   if (!root.IsMap()) reader.Fail("(top level)", "must be a mapping");
-  reader.CheckKeys(root, "", {"name", "urdf", "root_link", "joints", "points", "feet"});
+  reader.CheckKeys(root, "",
+                   {"name", "urdf", "root_link", "joints", "points", "feet", "collision"});
 
   RobotDescription d;
   d.yaml_path = robot_yaml;
@@ -40,6 +41,11 @@ RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml) {
   const std::filesystem::path urdf = reader.String(reader.Require(root, "", "urdf"), "urdf");
   d.urdf_path = urdf.is_absolute() ? urdf : robot_yaml.parent_path() / urdf;
   d.root_link = reader.String(reader.Require(root, "", "root_link"), "root_link");
+  if (const YAML::Node collision = root["collision"]) {
+    const std::filesystem::path file = reader.String(collision, "collision");
+    // Only resolved here: the filters that read it name the file when it is missing or bad.
+    d.collision_path = file.is_absolute() ? file : robot_yaml.parent_path() / file;
+  }
   d.joint_names = reader.StringList(reader.Require(root, "", "joints"), "joints");
   if (d.joint_names.empty()) reader.Fail("joints", "must list the robot's movable joints");
 

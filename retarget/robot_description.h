@@ -15,6 +15,9 @@
 //   points:     {<point>: {link: <urdf link>, p: [x, y, z]}}  (metres, in the link's frame)
 //   feet:       {<foot>: {link: <urdf link>, toe: <point>, heel: <point>,
 //                         contact_points: [<point>, ...]}}     (points on that link)
+//   collision:  optional; the self-collision capsules (filters/collision_model.h), relative to
+//               robot.yaml's folder. Only its path is kept here: the file is read (and a
+//               missing one reported) by the filters that use it.
 // Every Error names the robot.yaml path and the key or name at fault (and the URDF path when
 // the URDF is the problem).
 #pragma once
@@ -40,6 +43,8 @@ struct RobotDescription {
   std::string name;
   std::filesystem::path yaml_path;
   std::filesystem::path urdf_path;  // resolved against yaml_path's folder
+  // The `collision` file, resolved against yaml_path's folder; empty when robot.yaml has none.
+  std::filesystem::path collision_path;
   std::string root_link;
   std::vector<std::string> joint_names;  // q order
   std::vector<NamedPoint> points;        // as declared (the model carries them too)

@@ -2,6 +2,7 @@
 
 #include "curation/stages/load_stage.h"
 #include "filters/human_plausibility_stage.h"
+#include "filters/robot_attributes_stage.h"
 #include "retarget/stages/human_fk_stage.h"
 #include "retarget/stages/ik_init_stage.h"
 #include "retarget/stages/ikeer_refine_stage.h"
@@ -16,6 +17,7 @@ void RegisterBuiltinStages(StageRegistry* registry) {
   registry->Register(retarget::IkInitStageInfo());
   registry->Register(retarget::IkeerRefineStageInfo());
   registry->Register(retarget::RetargetMetricsStageInfo());
+  registry->Register(filters::RobotAttributesStageInfo());
 }
 
 }  // namespace ikeer::curation

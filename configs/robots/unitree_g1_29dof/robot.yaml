@@ -7,6 +7,7 @@
 name: unitree_g1_29dof
 urdf: g1_29dof.urdf  # relative to this file
 root_link: pelvis    # floating base; its world pose is a separate input to FK
+collision: collision.yaml  # self-collision capsules (robot_attributes filter)
 
 joints:
   - left_hip_pitch_joint       # 0
