@@ -1,5 +1,7 @@
 #include "curation/job_config.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -49,10 +51,34 @@ const ParamDecls& RunDecls() {
   return decls;
 }
 
+const ParamDecls& TrimDecls() {
+  static const ParamDecls decls = [] {
+    ParamDecls d;
+    d.String("policy", "drop",
+             "a drop that names its bad frames: lose the sequence ('drop') or cut the frames out "
+             "and keep the clean pieces ('trim')",
+             {"drop", "trim"})
+        .Double("min_piece_s", 4.0, 0.0, 86400.0, "shortest piece kept (s)")
+        .Double("margin_s", 0.5, 0.0, 60.0, "also cut this much around each bad range (s)")
+        .Int("max_depth", 3, 1, 16, "how many times a piece may be cut again");
+    return d;
+  }();
+  return decls;
+}
+
+int TrimConfig::MinPieceFrames(double fps) const {
+  // The tolerance keeps an exact 4.0 s at 30 fps at 120 frames despite rounding of the product.
+  return std::max(1, static_cast<int>(std::ceil(min_piece_s * fps - 1e-9)));
+}
+
+int TrimConfig::MarginFrames(double fps) const {
+  return static_cast<int>(std::llround(margin_s * fps));
+}
+
 namespace {
 
-const std::set<std::string> kTopLevelKeys = {"name",    "corpus", "robot",  "human",
-                                             "plugins", "stages", "output", "run"};
+const std::set<std::string> kTopLevelKeys = {"name",   "corpus", "robot", "human", "plugins",
+                                             "stages", "output", "run",   "trim"};
 const std::set<std::string> kStageKeys = {"stage", "id", "needs", "params"};
 const std::set<std::string> kHumanKeys = {"body_model"};
 
@@ -375,6 +401,13 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
     job.run.threads = p.GetInt("threads");
     job.run.progress = p.GetString("progress");
   }
+  {
+    Params p = ResolveParams(TrimDecls(), root["trim"], "trim", &d);
+    job.trim.policy = p.GetString("policy");
+    job.trim.min_piece_s = p.GetDouble("min_piece_s");
+    job.trim.margin_s = p.GetDouble("margin_s");
+    job.trim.max_depth = p.GetInt("max_depth");
+  }
   d.ThrowIfAny();
   return job;
 }
@@ -401,6 +434,12 @@ nlohmann::json JobConfig::SemanticJson() const {
                  {"write_audio", output.write_audio},
                  {"reports", output.reports},
                  {"gmr_export", output.gmr_export}};
+  if (trim.enabled()) {
+    j["trim"] = {{"policy", trim.policy},
+                 {"min_piece_s", trim.min_piece_s},
+                 {"margin_s", trim.margin_s},
+                 {"max_depth", trim.max_depth}};
+  }
   return j;
 }
 

@@ -22,6 +22,15 @@
 //   output:   {dir: out/demo, shard_max_mb: 256, shard_max_samples: 0, write_audio: true,
 //              reports: true, gmr_export: false}
 //   run:      {threads: 0, progress: auto}
+//   trim:     {policy: drop, min_piece_s: 4.0, margin_s: 0.5, max_depth: 3}
+//
+// `trim` decides what happens when a stage drops a sequence and names the frames at fault
+// (StageResult::bad_frames): `drop` loses the whole sequence (the default, and the behaviour of
+// stages that name no frames under either policy); `trim` cuts those frames out, widened by
+// round(margin_s · fps) frames on each side, keeps the clean pieces of at least
+// ceil(min_piece_s · fps) frames as separate samples, and runs that stage again and then the
+// rest on each piece; a piece that is cut again counts one level deeper, and at `max_depth` a
+// piece that still fails is dropped.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -65,6 +74,17 @@ struct RunConfig {
   std::string progress = "auto";
 };
 
+struct TrimConfig {
+  std::string policy = "drop";  // "drop" | "trim"
+  double min_piece_s = 4.0;
+  double margin_s = 0.5;
+  int64_t max_depth = 3;
+  bool enabled() const { return policy == "trim"; }
+  // Shortest kept piece and the margin, in frames at `fps` (see above).
+  int MinPieceFrames(double fps) const;
+  int MarginFrames(double fps) const;
+};
+
 struct JobConfig {
   std::string file;      // absolute path of the job file
   std::string base_dir;  // its folder
@@ -76,9 +96,11 @@ struct JobConfig {
   std::vector<StageConfig> stages;   // in execution (topological) order
   OutputConfig output;
   RunConfig run;
+  TrimConfig trim;
 
   // The settings that decide what the outputs contain (everything but output.dir, threads,
-  // progress), as canonical JSON; its SHA-256 is the config hash a resume must match.
+  // progress), as canonical JSON; its SHA-256 is the config hash a resume must match. `trim` is
+  // in it only under the trim policy, so jobs that do not use it keep their hash (and outputs).
   nlohmann::json SemanticJson() const;
   std::string Hash() const;
 };
@@ -99,5 +121,6 @@ std::vector<std::string> ReadPluginList(const std::string& file,
 const ParamDecls& CorpusDecls();
 const ParamDecls& OutputDecls();
 const ParamDecls& RunDecls();
+const ParamDecls& TrimDecls();
 
 }  // namespace ikeer::curation

@@ -1,8 +1,12 @@
 #include "curation/run_outputs.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "io/error.h"
 
@@ -16,7 +20,66 @@ struct StageStats {
   int64_t in = 0, kept = 0, failed = 0;
   std::map<std::string, int64_t> dropped;  // reason -> count
   std::map<std::string, int64_t> failed_reasons;
+  std::map<std::string, int64_t> trimmed;  // reason -> cuts
   double seconds = 0;
+};
+
+// What the trim policy did, over the sequences it cut (rows with a `trim` summary).
+struct TrimStats {
+  struct Reason {
+    int64_t cuts = 0, sequences = 0, frames_cut = 0;
+    double seconds_cut = 0;
+  };
+  int64_t sequences = 0, sequences_kept = 0, sequences_rejected = 0;
+  int64_t pieces_kept = 0, pieces_dropped = 0, pieces_failed = 0;
+  int64_t frames_cut = 0;
+  double seconds_cut = 0;
+  std::map<std::string, Reason> cut_reasons;        // "stage/reason" of the cuts
+  std::map<std::string, int64_t> piece_rejections;  // "stage/reason" of the dropped pieces
+
+  void Add(const json& summary, bool kept) {
+    ++sequences;
+    ++(kept ? sequences_kept : sequences_rejected);
+    const json& pieces = summary.value("pieces", json::object());
+    pieces_kept += pieces.value("kept", int64_t{0});
+    pieces_dropped += pieces.value("dropped", int64_t{0});
+    pieces_failed += pieces.value("failed", int64_t{0});
+    frames_cut += summary.value("frames_cut", int64_t{0});
+    seconds_cut += summary.value("seconds_cut", 0.0);
+    const double fps = summary.value("fps", 30.0);
+    std::set<std::string> seen;
+    for (const json& c : summary.value("cuts", json::array())) {
+      const std::string key = c.value("stage", "") + "/" + c.value("reason", "");
+      Reason& r = cut_reasons[key];
+      ++r.cuts;
+      if (seen.insert(key).second) ++r.sequences;
+      const int64_t n = c.value("frames_cut", int64_t{0});
+      r.frames_cut += n;
+      r.seconds_cut += fps > 0 ? static_cast<double>(n) / fps : 0.0;
+    }
+    for (const json& p : summary.value("rejected_pieces", json::array())) {
+      ++piece_rejections[p.value("stage", "") + "/" + p.value("reason", "")];
+    }
+  }
+
+  json ToJson() const {
+    json reasons = json::object();
+    for (const auto& [key, r] : cut_reasons) {
+      reasons[key] = {{"cuts", r.cuts},
+                      {"sequences", r.sequences},
+                      {"frames_cut", r.frames_cut},
+                      {"seconds_cut", r.seconds_cut}};
+    }
+    return {
+        {"sequences", sequences},
+        {"sequences_kept", sequences_kept},
+        {"sequences_rejected", sequences_rejected},
+        {"pieces", {{"kept", pieces_kept}, {"dropped", pieces_dropped}, {"failed", pieces_failed}}},
+        {"frames_cut", frames_cut},
+        {"seconds_cut", seconds_cut},
+        {"cut_reasons", reasons},
+        {"piece_rejections", piece_rejections}};
+  }
 };
 
 struct Accumulator {
@@ -26,6 +89,8 @@ struct Accumulator {
   int64_t kept = 0, dropped = 0, failed = 0, pending = 0, frames_in = 0, frames_kept = 0;
   int64_t samples = 0;
   double kept_seconds = 0;
+  bool trim_policy = false;  // the run used the trim policy: its stats are written
+  TrimStats trim;
 
   void AddTrace(const json& trace) {
     for (const json& t : trace) {
@@ -41,6 +106,7 @@ struct Accumulator {
         ++s.failed;
         ++s.failed_reasons[t.value("reason", "")];
       }
+      if (decision == "trim") ++s.trimmed[t.value("reason", "")];
     }
   }
 
@@ -64,9 +130,11 @@ struct Accumulator {
                     {"failed", s.failed},
                     {"failed_reasons", s.failed_reasons},
                     {"seconds", s.seconds}});
+      if (trim_policy) st.back()["trimmed"] = s.trimmed;
     }
     out["stages"] = st;
     out["drop_reasons"] = drop_reasons;
+    if (trim_policy) out["trim"] = trim.ToJson();
     return out;
   }
 };
@@ -83,13 +151,25 @@ void Accumulate(const Ledger& ledger, Accumulator* acc, std::vector<std::string>
     const json& public_row = payload.contains("row") ? payload["row"] : payload;
     if (payload.contains("trace")) acc->AddTrace(payload["trace"]);
     acc->frames_in += row.frames;
+    if (public_row.contains("trim")) {
+      acc->trim_policy = true;
+      acc->trim.Add(public_row["trim"], row.state == SequenceState::kKept);
+    }
     if (row.state == SequenceState::kKept) {
       ++acc->kept;
-      acc->frames_kept += row.frames;
-      acc->kept_seconds += public_row.value("duration_s", 0.0);
-      if (manifest) manifest->push_back(public_row.dump());
-      if (public_row.contains("samples")) {
-        for (const json& s : public_row["samples"]) {
+      // A trimmed sequence stands for one manifest row per kept piece.
+      std::vector<const json*> rows;
+      if (public_row.contains("pieces")) {
+        for (const json& p : public_row["pieces"]) rows.push_back(&p);
+      } else {
+        rows.push_back(&public_row);
+      }
+      for (const json* r : rows) {
+        acc->frames_kept += r == &public_row ? row.frames : r->value("frames", int64_t{0});
+        acc->kept_seconds += r->value("duration_s", 0.0);
+        if (manifest) manifest->push_back(r->dump());
+        if (!r->contains("samples")) continue;
+        for (const json& s : (*r)["samples"]) {
           if (!s.contains("shard")) continue;
           ++acc->samples;
           if (shards) ++(*shards)[row.split][s["shard"].get<std::string>()];
@@ -104,6 +184,20 @@ void Accumulate(const Ledger& ledger, Accumulator* acc, std::vector<std::string>
   });
 }
 
+// Whether run.json's config has the trim policy on (the `trim` key is only there then).
+bool UsesTrimPolicy(const RunLayout& layout) {
+  std::error_code ec;
+  if (!std::filesystem::exists(layout.run_json(), ec)) return false;
+  try {
+    std::ifstream in(layout.run_json());
+    const json run = json::parse(in);
+    return run.value("config", json::object()).value("trim", json::object()).value("policy", "") ==
+           "trim";
+  } catch (const std::exception&) {
+    return false;  // a broken run.json is reported by the runner, not here
+  }
+}
+
 std::string JoinLines(const std::vector<std::string>& lines) {
   std::string out;
   for (const std::string& l : lines) out += l + "\n";
@@ -114,6 +208,17 @@ std::string JoinLines(const std::vector<std::string>& lines) {
 
 json LedgerPayload(const json& row, const json& stage_trace) {
   return {{"row", row}, {"trace", stage_trace}};
+}
+
+void SetSampleShards(json* row, const std::string& shard) {
+  auto name = [&shard](json& r) {
+    if (!r.contains("samples")) return;
+    for (json& s : r["samples"]) s["shard"] = shard;
+  };
+  name(*row);
+  if (row->contains("pieces")) {
+    for (json& p : (*row)["pieces"]) name(p);
+  }
 }
 
 TaskStatus ReadTaskStatus(const RunLayout& layout, int task) {
@@ -135,6 +240,7 @@ TaskStatus ReadTaskStatus(const RunLayout& layout, int task) {
 
 void WriteTaskOutputs(const RunLayout& layout, const Ledger& ledger, int task) {
   Accumulator acc;
+  acc.trim_policy = UsesTrimPolicy(layout);
   std::vector<std::string> manifest, rejected;
   Accumulate(ledger, &acc, &manifest, &rejected, nullptr);
   const auto dir = layout.task_dir(task);
@@ -149,8 +255,11 @@ void WriteTaskOutputs(const RunLayout& layout, const Ledger& ledger, int task) {
 MergeResult MergeRun(const RunLayout& layout, int num_tasks) {
   MergeResult result;
   Accumulator acc;
+  acc.trim_policy = UsesTrimPolicy(layout);
   // Rows from all tasks, then sorted by id: the merged files do not depend on the task split.
-  std::vector<std::pair<std::string, std::string>> manifest_rows, rejected_rows;
+  // Manifest rows: (id, frame_offset, text), so the pieces of a sequence stay in time order.
+  std::vector<std::tuple<std::string, int64_t, std::string>> manifest_rows;
+  std::vector<std::pair<std::string, std::string>> rejected_rows;
   std::map<std::string, std::map<std::string, int64_t>> shards;
   for (int task = 0; task < num_tasks; ++task) {
     TaskStatus st = ReadTaskStatus(layout, task);
@@ -162,13 +271,16 @@ MergeResult MergeRun(const RunLayout& layout, int num_tasks) {
     Ledger ledger(layout.ledger(task), opts);
     std::vector<std::string> manifest, rejected;
     Accumulate(ledger, &acc, &manifest, &rejected, &shards);
-    for (auto& m : manifest) manifest_rows.emplace_back(json::parse(m).value("id", ""), m);
+    for (auto& m : manifest) {
+      const json row = json::parse(m);
+      manifest_rows.emplace_back(row.value("id", ""), row.value("frame_offset", int64_t{0}), m);
+    }
     for (auto& r : rejected) rejected_rows.emplace_back(json::parse(r).value("id", ""), r);
   }
   std::sort(manifest_rows.begin(), manifest_rows.end());
   std::sort(rejected_rows.begin(), rejected_rows.end());
   std::string manifest_text, rejected_text;
-  for (auto& [id, row] : manifest_rows) manifest_text += row + "\n";
+  for (auto& [id, offset, row] : manifest_rows) manifest_text += row + "\n";
   for (auto& [id, row] : rejected_rows) rejected_text += row + "\n";
   WriteFileAtomic(layout.root / "manifest.jsonl", manifest_text);
   WriteFileAtomic(layout.root / "rejected.jsonl", rejected_text);

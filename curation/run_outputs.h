@@ -2,6 +2,11 @@
 // ledgers, never appended to: after a crash and a resume they hold each sequence exactly once.
 //
 // Per task (OUT/tasks/task-NNN/): manifest.jsonl, rejected.jsonl, stats.json.
+// Under the trim policy (run.json's config has `trim`), stats.json also has a `trim` section —
+// sequences cut, pieces kept/dropped/failed, frames and seconds cut, per "stage/reason" — and
+// each stage's entry a `trimmed` {reason: count}; after a cut every piece passes the stages as a
+// unit of its own (the cutting stage again), so a stage's `in` counts sequences and pieces.
+// rejected.jsonl lists a cut sequence only when none of its pieces was kept.
 // Merged (OUT/): manifest.jsonl, rejected.jsonl, stats.json, {split}.index.json (wids shard
 // index: {"__kind__": "wids-shard-index-v1", "wids_version": 1, "shardlist": [{"url",
 // "nsamples"}]}). Rows are sorted by sequence id, so the merged files do not depend on how the
@@ -19,7 +24,13 @@ namespace ikeer::curation {
 
 // What the ledger's row_json holds for every finished sequence: the public row (manifest or
 // rejected) plus the stage trace used for stats (timings live only here and in reports).
+// A kept sequence the trim policy cut has no manifest row of its own: its row holds one per
+// kept piece (`pieces`), and each becomes a manifest.jsonl line.
 nlohmann::json LedgerPayload(const nlohmann::json& row, const nlohmann::json& stage_trace);
+
+// Names `shard` in every sample entry of a kept sequence's row (its own `samples` and its
+// pieces'): all samples of a sequence are written to one shard.
+void SetSampleShards(nlohmann::json* row, const std::string& shard);
 
 struct TaskStatus {
   int task = 0;

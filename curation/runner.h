@@ -11,6 +11,11 @@
 // says is finished, deletes unfinished temporaries and uncommitted shards, and redoes the rest
 // (byte-identical). A changed config, robot or program version is refused with what changed,
 // unless `restart` is set.
+//
+// Trim policy (job `trim: {policy: trim}`, see job_config.h): when a stage drops a sequence and
+// names the frames at fault, the engine cuts the record into its clean pieces (SliceSequence)
+// and runs that stage again, then the rest, on each piece; a sequence's kept pieces are its
+// samples, committed together in one shard like any sequence's. Stages only ever see a record.
 #pragma once
 
 #include <string>

@@ -1,9 +1,13 @@
 #include "curation/sample_encoder.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "io/audio.h"
+#include "io/audio_features.h"
+#include "io/error.h"
 #include "io/npy.h"
 #include "io/npz.h"
 #include "retarget/robot_description.h"
@@ -89,11 +93,15 @@ ShardSample EncodePiece(const Sequence& seq, const EncodeContext& ctx, const Pie
                               io::SerializeNpy(io::NpyArray::FromBools({T, 2}, contacts)));
   sample.members.emplace_back("mel.npy", Npy({T, mel_bins}, mel));
   if (ctx.write_audio && seq.audio.sample_rate > 0) {
-    // Frame i starts at sample round(i * rate / fps), exactly as the load stage aligned it.
-    const double rate = seq.audio.sample_rate;
-    const int64_t a0 = std::llround(piece.begin * rate / seq.fps());
-    const int64_t a1 = std::min<int64_t>(std::llround(piece.end * rate / seq.fps()),
-                                         static_cast<int64_t>(seq.audio.samples.size()));
+    // Source frame f starts at sample round(f * rate / fps), exactly as the load stage aligned
+    // it; the record's audio starts at its frame 0, i.e. at source frame frame_offset.
+    const int rate = seq.audio.sample_rate;
+    const int64_t origin = io::FrameCenterSample(seq.frame_offset, rate, seq.fps());
+    const int64_t a0 =
+        io::FrameCenterSample(seq.frame_offset + piece.begin, rate, seq.fps()) - origin;
+    const int64_t a1 = std::min<int64_t>(
+        io::FrameCenterSample(seq.frame_offset + piece.end, rate, seq.fps()) - origin,
+        static_cast<int64_t>(seq.audio.samples.size()));
     io::Audio span;
     span.sample_rate = seq.audio.sample_rate;
     if (a1 > a0)
@@ -174,100 +182,215 @@ std::string SampleKeyForPiece(const std::string& id, int piece, int pieces) {
   return id + buf;
 }
 
-EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
-  EncodedSequence out;
-  const StageOutcome* rejection = FirstRejection(seq);
-  out.decision = rejection ? rejection->decision : Decision::kKeep;
+bool ProcessedSequence::trimmed() const {
+  for (const TrimCut& c : cuts) {
+    if (!c.pieces.empty()) return true;
+  }
+  return false;
+}
 
+namespace {
+
+json MetricsObject(const Metrics& metrics) {
+  json m = json::object();
+  for (const auto& [name, value] : metrics) m[name] = NumberOrNull(value);
+  return m;
+}
+
+// The report's `stages` entries of outcomes[from, end).
+json StagesJson(const std::vector<StageOutcome>& outcomes, size_t from) {
   json stages = json::array();
-  for (const StageOutcome& o : seq.outcomes) {
+  for (size_t i = from; i < outcomes.size(); ++i) {
+    const StageOutcome& o = outcomes[i];
     json s = {{"stage", o.stage}, {"decision", DecisionName(o.decision)}};
     if (!o.reason.empty()) s["reason"] = o.reason;
     if (!o.details.empty()) s["details"] = o.details;
-    json m = json::object();
-    for (const auto& [name, value] : o.metrics) m[name] = NumberOrNull(value);
-    s["metrics"] = m;
+    s["metrics"] = MetricsObject(o.metrics);
     s["seconds"] = o.seconds;
     stages.push_back(s);
   }
-  const std::string motion_rel = RelativeTo(seq.ref.motion_path, ctx.corpus_root);
-  const std::string audio_rel = RelativeTo(seq.ref.audio_path, ctx.corpus_root);
-  out.report = {
-      {"id", seq.ref.id},
-      {"split", seq.ref.split},
-      {"speaker", seq.ref.speaker},
-      {"speaker_id", seq.ref.speaker_id},
-      {"emotion", seq.ref.emotion},
-      {"source",
-       {{"motion", motion_rel}, {"audio", audio_rel}, {"motion_sha256", seq.source_hash}}},
-      {"frames", seq.frames()},
-      {"fps", seq.fps()},
-      {"decision", DecisionName(out.decision)},
-      {"config_hash", ctx.config_hash},
-      {"stages", stages}};
+  return stages;
+}
 
-  if (rejection != nullptr) {
-    out.report["reason"] = rejection->reason;
-    out.row = {{"id", seq.ref.id},
-               {"split", seq.ref.split},
-               {"decision", DecisionName(rejection->decision)},
-               {"stage", rejection->stage},
-               {"reason", rejection->reason},
-               {"details", rejection->details},
-               {"frames", seq.frames()},
-               {"metrics", MetricsJson(seq)}};
-    return out;
-  }
+json SourceJson(const Sequence& seq, const EncodeContext& ctx) {
+  return {{"motion", RelativeTo(seq.ref.motion_path, ctx.corpus_root)},
+          {"audio", RelativeTo(seq.ref.audio_path, ctx.corpus_root)},
+          {"motion_sha256", seq.source_hash}};
+}
 
-  // Kept: one sample per clean piece (the whole motion unless a stage trimmed it).
+json ReportHeader(const Sequence& seq, const EncodeContext& ctx, int frames, Decision decision) {
+  return {{"id", seq.ref.id},
+          {"split", seq.ref.split},
+          {"speaker", seq.ref.speaker},
+          {"speaker_id", seq.ref.speaker_id},
+          {"emotion", seq.ref.emotion},
+          {"source", SourceJson(seq, ctx)},
+          {"frames", frames},
+          {"fps", seq.fps()},
+          {"decision", DecisionName(decision)},
+          {"config_hash", ctx.config_hash}};
+}
+
+json RejectedRow(const Sequence& seq, const StageOutcome& rejection, int frames) {
+  return {{"id", seq.ref.id},
+          {"split", seq.ref.split},
+          {"decision", DecisionName(rejection.decision)},
+          {"stage", rejection.stage},
+          {"reason", rejection.reason},
+          {"details", rejection.details},
+          {"frames", frames},
+          {"metrics", MetricsJson(seq)}};
+}
+
+bool HasRobot(const Sequence& seq) {
+  return !seq.robot.empty() && seq.robot.frames() == seq.frames();
+}
+
+// The parts of a kept record that become samples: its keep_ranges, or the whole record.
+std::vector<Piece> KeptPieces(const Sequence& seq) {
   std::vector<Piece> pieces;
   if (seq.keep_ranges.empty()) {
     pieces.push_back({0, seq.frames()});
   } else {
-    for (const FrameRange& r : seq.keep_ranges) pieces.push_back({r.begin, r.end});
+    for (const FrameRange& r : seq.keep_ranges) {
+      if (r.size() > 0) pieces.push_back({r.begin, r.end});
+    }
   }
-  json samples = json::array();
-  const bool has_robot = !seq.robot.empty() && seq.robot.frames() == seq.frames();
+  return pieces;
+}
+
+// Encodes one sample of a kept record (when it has a robot trajectory) into `out` and returns
+// its manifest entry. `trim` (null unless the record is a piece of a trimmed sequence) goes
+// into the metadata.
+json EncodeKeptPiece(const Sequence& seq, const EncodeContext& ctx, const Piece& p,
+                     const std::string& key, const json& metrics, const json& trim,
+                     EncodedSequence* out) {
+  const int begin = seq.frame_offset + p.begin;  // in the source
+  const int frames = p.end - p.begin;
+  json meta = {{"key", key},
+               {"id", seq.ref.id},
+               {"fps", seq.fps()},
+               {"frames", frames},
+               {"duration_s", frames / seq.fps()},
+               {"frame_offset", begin},
+               {"time_offset_s", begin / seq.fps()},
+               {"sample_rate", seq.audio.sample_rate},
+               {"has_audio", seq.has_audio},
+               {"split", seq.ref.split},
+               {"speaker", seq.ref.speaker},
+               {"speaker_id", seq.ref.speaker_id},
+               {"emotion", seq.ref.emotion},
+               {"source", SourceJson(seq, ctx)},
+               {"robot", {{"name", ctx.robot_name}, {"hash", ctx.robot_hash}}},
+               {"config_hash", ctx.config_hash},
+               {"joint_names", ctx.joint_names},
+               {"motion_layout", "rot6d[R(:,0) R(:,1)] (6) | dof (29) | root_pos (3)"},
+               {"root_quat_order", "xyzw"},
+               {"frame", "Z-up, X forward, Y left; metres, radians"},
+               {"metrics", metrics}};
+  if (!trim.is_null()) meta["trim"] = trim;
+  json sample_row = {{"key", key},
+                     {"frames", frames},
+                     {"frame_offset", begin},
+                     {"duration_s", frames / seq.fps()}};
+  if (HasRobot(seq)) {
+    out->samples.push_back(EncodePiece(seq, ctx, p, key, meta));
+    if (ctx.gmr_export && ctx.robot != nullptr) {
+      out->side_files.emplace_back("gmr/" + key + ".npz",
+                                   EncodeGmrNpz(seq.robot, p.begin, p.end, *ctx.robot));
+    }
+  }
+  return sample_row;
+}
+
+json RangeJson(const FrameRange& r) { return json::array({r.begin, r.end}); }
+json RangesJson(const std::vector<FrameRange>& ranges) {
+  json out = json::array();
+  for (const FrameRange& r : ranges) out.push_back(RangeJson(r));
+  return out;
+}
+json SecondsJson(const std::vector<FrameRange>& ranges, double fps) {
+  json out = json::array();
+  for (const FrameRange& r : ranges) out.push_back(json::array({r.begin / fps, r.end / fps}));
+  return out;
+}
+
+// The frames of `span` outside `pieces` (sorted, disjoint, inside span).
+std::vector<FrameRange> RemovedFrames(const TrimCut& cut) {
+  std::vector<FrameRange> out;
+  int cursor = cut.span.begin;
+  for (const FrameRange& p : cut.pieces) {
+    if (p.begin > cursor) out.push_back({cursor, p.begin});
+    cursor = std::max(cursor, p.end);
+  }
+  if (cut.span.end > cursor) out.push_back({cursor, cut.span.end});
+  return out;
+}
+
+int FramesCut(const TrimCut& cut) {
+  if (cut.pieces.empty()) return 0;  // an attempt: the piece was dropped, not cut
+  int n = 0;
+  for (const FrameRange& r : RemovedFrames(cut)) n += r.size();
+  return n;
+}
+
+json CutsJson(const std::vector<TrimCut>& cuts, double fps) {
+  json out = json::array();
+  for (const TrimCut& c : cuts) {
+    json j = {{"stage", c.stage},
+              {"reason", c.reason},
+              {"details", c.details},
+              {"metrics", MetricsObject(c.metrics)},
+              {"seconds", c.seconds},
+              {"depth", c.depth},
+              {"span_frames", RangeJson(c.span)},
+              {"span_s", json::array({c.span.begin / fps, c.span.end / fps})},
+              {"bad_frames", RangesJson(c.bad)},
+              {"bad_s", SecondsJson(c.bad, fps)},
+              {"removed_frames",
+               RangesJson(c.pieces.empty() ? std::vector<FrameRange>{} : RemovedFrames(c))},
+              {"pieces_frames", RangesJson(c.pieces)},
+              {"frames_cut", FramesCut(c)}};
+    if (!c.note.empty()) j["note"] = c.note;
+    out.push_back(j);
+  }
+  return out;
+}
+
+std::string PartKey(const std::string& id, size_t piece) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "_part%02zu", piece);
+  return id + buf;
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
+  EncodedSequence out;
+  const StageOutcome* rejection = FirstRejection(seq);
+  out.decision = rejection ? rejection->decision : Decision::kKeep;
+  out.report = ReportHeader(seq, ctx, seq.frames(), out.decision);
+  out.report["stages"] = StagesJson(seq.outcomes, 0);
+  if (rejection != nullptr) {
+    out.report["reason"] = rejection->reason;
+    out.row = RejectedRow(seq, *rejection, seq.frames());
+    return out;
+  }
+
+  // Kept: one sample per clean piece (the whole motion unless a stage trimmed it).
+  const std::vector<Piece> pieces = KeptPieces(seq);
   const json metrics = MetricsJson(seq);
+  json samples = json::array();
   for (size_t k = 0; k < pieces.size(); ++k) {
-    const Piece& p = pieces[k];
     const std::string key =
         SampleKeyForPiece(seq.ref.id, static_cast<int>(k), static_cast<int>(pieces.size()));
-    json meta = {
-        {"key", key},
-        {"id", seq.ref.id},
-        {"fps", seq.fps()},
-        {"frames", p.end - p.begin},
-        {"duration_s", (p.end - p.begin) / seq.fps()},
-        {"frame_offset", p.begin},
-        {"time_offset_s", p.begin / seq.fps()},
-        {"sample_rate", seq.audio.sample_rate},
-        {"has_audio", seq.has_audio},
-        {"split", seq.ref.split},
-        {"speaker", seq.ref.speaker},
-        {"speaker_id", seq.ref.speaker_id},
-        {"emotion", seq.ref.emotion},
-        {"source",
-         {{"motion", motion_rel}, {"audio", audio_rel}, {"motion_sha256", seq.source_hash}}},
-        {"robot", {{"name", ctx.robot_name}, {"hash", ctx.robot_hash}}},
-        {"config_hash", ctx.config_hash},
-        {"joint_names", ctx.joint_names},
-        {"motion_layout", "rot6d[R(:,0) R(:,1)] (6) | dof (29) | root_pos (3)"},
-        {"root_quat_order", "xyzw"},
-        {"frame", "Z-up, X forward, Y left; metres, radians"},
-        {"metrics", metrics}};
-    json sample_row = {{"key", key},
-                       {"frames", p.end - p.begin},
-                       {"frame_offset", p.begin},
-                       {"duration_s", (p.end - p.begin) / seq.fps()}};
-    if (has_robot) {
-      out.samples.push_back(EncodePiece(seq, ctx, p, key, meta));
-      if (ctx.gmr_export && ctx.robot != nullptr) {
-        out.side_files.emplace_back("gmr/" + key + ".npz",
-                                    EncodeGmrNpz(seq.robot, p.begin, p.end, *ctx.robot));
-      }
-    }
-    samples.push_back(sample_row);
+    samples.push_back(EncodeKeptPiece(seq, ctx, pieces[k], key, metrics, json(), &out));
   }
   out.row = {{"id", seq.ref.id},
              {"split", seq.ref.split},
@@ -276,8 +399,150 @@ EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
              {"duration_s", seq.frames() / seq.fps()},
              {"samples", samples},
              {"metrics", metrics}};
-  if (!has_robot) out.row["note"] = "no robot trajectory (the job has no retargeting stage)";
+  if (!HasRobot(seq)) out.row["note"] = "no robot trajectory (the job has no retargeting stage)";
   out.report["samples"] = samples;
+  return out;
+}
+
+EncodedSequence EncodeProcessed(const ProcessedSequence& processed, const EncodeContext& ctx) {
+  if (processed.pieces.empty()) throw Error("EncodeProcessed: no record to encode");
+  const Sequence& first = processed.pieces.front();
+  const double fps = first.fps();
+  if (!processed.trimmed()) {
+    EncodedSequence out = EncodeSequence(first, ctx);
+    if (!processed.cuts.empty()) out.report["trim"] = {{"cuts", CutsJson(processed.cuts, fps)}};
+    return out;
+  }
+
+  EncodedSequence out;
+  const std::string& id = first.ref.id;
+  const int T = processed.source_frames;
+  int64_t kept = 0, dropped = 0, failed = 0, frames_kept = 0;
+  const Sequence* first_failed = nullptr;
+  const Sequence* first_dropped = nullptr;
+  json piece_reports = json::array(), piece_rows = json::array(), all_samples = json::array();
+  json rejected_pieces = json::array();
+  for (size_t i = 0; i < processed.pieces.size(); ++i) {
+    const Sequence& piece = processed.pieces[i];
+    const std::string base = PartKey(id, i);
+    json report = {{"piece", i},
+                   {"key", base},
+                   {"frame_offset", piece.frame_offset},
+                   {"frames", piece.frames()},
+                   {"time_offset_s", piece.frame_offset / fps},
+                   {"duration_s", piece.frames() / fps},
+                   {"stages", StagesJson(piece.outcomes, processed.shared_outcomes)}};
+    if (const StageOutcome* rejection = FirstRejection(piece)) {
+      const bool fail = rejection->decision == Decision::kFail;
+      ++(fail ? failed : dropped);
+      if (fail && first_failed == nullptr) first_failed = &piece;
+      if (!fail && first_dropped == nullptr) first_dropped = &piece;
+      report["decision"] = DecisionName(rejection->decision);
+      report["stage"] = rejection->stage;
+      report["reason"] = rejection->reason;
+      report["details"] = rejection->details;
+      rejected_pieces.push_back({{"piece", i},
+                                 {"key", base},
+                                 {"decision", DecisionName(rejection->decision)},
+                                 {"stage", rejection->stage},
+                                 {"reason", rejection->reason}});
+    } else {
+      ++kept;
+      frames_kept += piece.frames();
+      const json metrics = MetricsJson(piece);
+      const json trim = {{"piece", i}, {"source_frames", T}, {"source_duration_s", T / fps}};
+      const std::vector<Piece> parts = KeptPieces(piece);
+      json samples = json::array();
+      for (size_t k = 0; k < parts.size(); ++k) {
+        const std::string key =
+            SampleKeyForPiece(base, static_cast<int>(k), static_cast<int>(parts.size()));
+        samples.push_back(EncodeKeptPiece(piece, ctx, parts[k], key, metrics, trim, &out));
+        all_samples.push_back(samples.back());
+      }
+      report["decision"] = DecisionName(Decision::kKeep);
+      report["samples"] = samples;
+      json row = {{"id", id},
+                  {"key", base},
+                  {"split", piece.ref.split},
+                  {"speaker", piece.ref.speaker},
+                  {"frames", piece.frames()},
+                  {"duration_s", piece.frames() / fps},
+                  {"frame_offset", piece.frame_offset},
+                  {"time_offset_s", piece.frame_offset / fps},
+                  {"samples", samples},
+                  {"metrics", metrics},
+                  {"trim", trim}};
+      if (!HasRobot(piece)) row["note"] = "no robot trajectory (the job has no retargeting stage)";
+      piece_rows.push_back(row);
+    }
+    piece_reports.push_back(report);
+  }
+
+  int64_t frames_cut = 0;
+  json cut_summary = json::array();
+  for (const TrimCut& c : processed.cuts) {
+    if (c.pieces.empty()) continue;
+    frames_cut += FramesCut(c);
+    cut_summary.push_back({{"stage", c.stage},
+                           {"reason", c.reason},
+                           {"depth", c.depth},
+                           {"frames_cut", FramesCut(c)},
+                           {"pieces", c.pieces.size()}});
+  }
+  const json summary = {{"source_frames", T},
+                        {"fps", fps},
+                        {"frames_kept", frames_kept},
+                        {"frames_cut", frames_cut},
+                        {"seconds_cut", frames_cut / fps},
+                        {"pieces",
+                         {{"total", processed.pieces.size()},
+                          {"kept", kept},
+                          {"dropped", dropped},
+                          {"failed", failed}}},
+                        {"cuts", cut_summary},
+                        {"rejected_pieces", rejected_pieces}};
+
+  const TrimCut& cut = processed.cuts.front();  // the whole sequence's (the first cut made)
+  json stages = StagesJson(first.outcomes, 0);
+  stages.erase(stages.begin() + static_cast<std::ptrdiff_t>(processed.shared_outcomes),
+               stages.end());
+  stages.push_back({{"stage", cut.stage},
+                    {"decision", "trim"},
+                    {"reason", cut.reason},
+                    {"details", cut.details},
+                    {"metrics", MetricsObject(cut.metrics)},
+                    {"seconds", cut.seconds}});
+
+  if (kept > 0) {
+    out.decision = Decision::kKeep;
+    out.row = {{"id", id},       {"split", first.ref.split}, {"speaker", first.ref.speaker},
+               {"frames", T},    {"duration_s", T / fps},    {"pieces", piece_rows},
+               {"trim", summary}};
+  } else {
+    const Sequence& blamed = first_failed != nullptr ? *first_failed : *first_dropped;
+    const StageOutcome& rejection = *FirstRejection(blamed);
+    out.decision = rejection.decision;
+    out.row = RejectedRow(blamed, rejection, T);
+    out.row["details"] = "trimmed by " + cut.stage + "/" + cut.reason + " into " +
+                         std::to_string(processed.pieces.size()) + " piece(s), none kept; " +
+                         PartKey(id, static_cast<size_t>(&blamed - processed.pieces.data())) +
+                         ": " + rejection.details;
+    out.row["trim"] = summary;
+  }
+  out.report = ReportHeader(first, ctx, T, out.decision);
+  out.report["stages"] = stages;
+  json trim_report = summary;
+  trim_report["cuts"] = CutsJson(processed.cuts, fps);
+  out.report["trim"] = trim_report;
+  out.report["pieces"] = piece_reports;
+  if (kept > 0) {
+    out.report["samples"] = all_samples;
+  } else {
+    out.report["reason"] = out.row["reason"];
+  }
+  out.trim_note = "trim " + id + " stage=" + cut.stage + " reason=" + cut.reason + " kept " +
+                  std::to_string(kept) + "/" + std::to_string(processed.pieces.size()) +
+                  " pieces, cut " + Fixed(frames_cut / fps, 2) + " of " + Fixed(T / fps, 2) + " s";
   return out;
 }
 

@@ -12,6 +12,12 @@
 //   <key>.mel.npy        (T, 80) float32  natural-log mel power at the frame times
 //   <key>.audio.wav      float32 mono 16 kHz WAV of the motion's time span (optional)
 //   <key>.json           metadata: rates, source and hashes, robot, joint names, metrics
+//
+// A sequence the `trim` policy cut (see ProcessedSequence) gives one sample per kept piece,
+// keyed `<id>_partNN` with NN the piece's index in time order among all its pieces (a piece
+// dropped later leaves a gap, so a key names the same frames whatever later stages decide);
+// frame_offset / time_offset_s in the metadata are in the source motion, and its `trim` member
+// says which piece of how long a source it is.
 // Everything written is a pure function of the inputs and the config: no wall-clock times, no
 // thread ids, no absolute paths of the output folder.
 #pragma once
@@ -45,6 +51,38 @@ struct EncodeContext {
 // Final decision of a sequence: the first drop/fail outcome, else keep.
 const StageOutcome* FirstRejection(const Sequence& seq);
 
+// One cut of the trim policy: a stage dropped a (piece of a) sequence and blamed some of its
+// frames (StageResult::bad_frames); the engine widened them by the margin and kept the clean
+// pieces that are long enough. All ranges are in source frames. A cut with no pieces records
+// an attempt that kept nothing (`note` says why); the (piece of the) sequence was dropped.
+struct TrimCut {
+  std::string stage;  // stage id
+  std::string reason;
+  std::string details;
+  Metrics metrics;
+  int depth = 0;                   // 0 = the whole sequence, 1 = a piece of it, ...
+  FrameRange span;                 // the frames that were cut
+  std::vector<FrameRange> bad;     // what the stage blamed, clipped to span, sorted, merged
+  std::vector<FrameRange> pieces;  // the clean pieces kept, in time order
+  std::string note;                // for an attempt that kept nothing
+  double seconds = 0;              // wall time of the stage run that asked for the cut
+};
+
+// What the engine made of one corpus sequence: the record itself (no cut), or its final pieces.
+struct ProcessedSequence {
+  // The final records in time order: one (the whole sequence) unless a cut was made; pieces
+  // carry their frame_offset in the source.
+  std::vector<Sequence> pieces;
+  std::vector<TrimCut> cuts;  // in the order they were made (attempts that kept nothing too)
+  int source_frames = 0;      // frames of the whole sequence
+  // How many leading outcomes every piece shares: the stages run on the whole sequence before
+  // the first cut.
+  size_t shared_outcomes = 0;
+
+  // True when a cut kept pieces, i.e. the outputs are the pieces rather than the whole record.
+  bool trimmed() const;
+};
+
 struct EncodedSequence {
   Decision decision = Decision::kKeep;
   std::vector<ShardSample> samples;  // kept sequences with a robot trajectory; one per piece
@@ -53,6 +91,8 @@ struct EncodedSequence {
   // Extra files of kept samples, relative to the output folder (e.g. the GMR export
   // "gmr/<key>.npz"), written atomically at commit.
   std::vector<std::pair<std::string, std::string>> side_files;
+  // One line for the run log when the sequence was trimmed (empty otherwise).
+  std::string trim_note;
 };
 
 // The GMR layout many tracking-policy trainers read (YanjieZe/GMR's pickle, as .npz):
@@ -65,10 +105,20 @@ std::string EncodeGmrNpz(const retarget::RobotTrajectory& robot, int begin, int 
 
 EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx);
 
+// Encodes what the engine made of a sequence. Not trimmed: EncodeSequence of its one record
+// (plus, in the report, the attempts that kept nothing). Trimmed: kept when a piece was kept,
+// with one sample per kept piece; the report lists the cuts (bad ranges in frames and seconds)
+// and every piece with its range and outcome; the ledger row holds one manifest row per kept
+// piece (`pieces`) and a `trim` summary. With no piece kept, a rejected row for the whole
+// sequence: fail if a piece failed, else drop, with the stage and reason of the first such
+// piece.
+EncodedSequence EncodeProcessed(const ProcessedSequence& processed, const EncodeContext& ctx);
+
 // The `metrics` object of reports and rows: {stage: {metric: value}} (NaN -> null).
 nlohmann::json MetricsJson(const Sequence& seq);
 
-// Reads back a sample's arrays from its members (used by tests and `ikeer merge` checks).
+// The key of piece `piece` of `pieces`: the id alone when there is one piece, else
+// `<id>_partNN`.
 std::string SampleKeyForPiece(const std::string& id, int piece, int pieces);
 
 }  // namespace ikeer::curation

@@ -4,6 +4,13 @@
 // and, if every stage kept it, turns it into a sample. Stages never talk to each other and
 // there is no global state: what `load` decoded, what `human_fk` computed, what `ik_init`
 // solved, all lives here, together with every stage's decision and metrics (the report).
+//
+// Pieces: under the job's `trim` policy the engine may cut a record into pieces
+// (SliceSequence) and run the remaining stages on each. A stage then sees a shorter Sequence
+// whose frames start at 0 — every per-frame array, the audio and the keypoints are that piece's
+// — and `frame_offset` says where the piece starts in the source motion (for a stage that
+// wants source times: t_source = (frame_offset + t) / fps). Frame ranges a stage returns
+// (StageResult::bad_frames) are in the frames it sees.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,6 +55,9 @@ struct StageOutcome {
 
 struct Sequence {
   io::SequenceRef ref;
+  // Index in the source motion of this record's frame 0: 0 unless the engine trimmed the
+  // sequence and this is one of its pieces.
+  int frame_offset = 0;
 
   // --- filled by the `load` stage ---
   std::string source_hash;  // SHA-256 of the motion .npz bytes
@@ -75,5 +85,20 @@ struct Sequence {
   // Metrics of all stages, flattened as "<stage>.<metric>".
   Metrics AllMetrics() const;
 };
+
+// The frames [range.begin, range.end) of `seq` as a record of their own, frames starting at 0
+// and frame_offset = seq.frame_offset + range.begin. Every per-frame member is sliced: the
+// motion's poses and trans, log_mel rows, audio_energy, the human keypoints, the robot
+// trajectory (p_WR, R_WR, q, contacts); keep_ranges are intersected with the range and
+// shifted (a piece that none of them touches gets the single empty range {0, 0}: nothing to
+// keep, since an empty list would mean the whole piece). The audio is cut at the source's
+// frame-to-sample alignment, samples [round(f0·rate/fps), round(f1·rate/fps)) with f0, f1 the range
+// in source frames, counted from the audio's own first sample — so a piece of a piece holds the
+// same samples as the piece cut directly. audio_overlap_s becomes the piece's seconds under real
+// audio. Per-sequence members (ref, source_hash, betas, model, gender, rates, has_audio,
+// audio_source_s) and the outcomes are copied. Members that are empty stay empty. Throws Error for
+// a range outside [0, frames()) or empty, or a per-frame member whose length is neither 0 nor
+// frames().
+Sequence SliceSequence(const Sequence& seq, const FrameRange& range);
 
 }  // namespace ikeer::curation

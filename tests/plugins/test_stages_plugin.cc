@@ -5,10 +5,15 @@
 //                       function of the SMPL-X poses, so engine tests get real shards without
 //                       depending on the IK stages; `delay_ms` slows it down for kill tests.
 //   drop_by_id          drops the sequences whose id matches a glob (to exercise drop paths).
+//   drop_frames         drops a sequence whose frames meet given ranges and names those frames
+//                       (StageResult::bad_frames), to exercise the engine's trim policy.
 #include <fnmatch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <sstream>
 #include <thread>
 
 #include "curation/core/plugin.h"
@@ -63,6 +68,68 @@ class DropById : public Stage {
   const std::string pattern_;
 };
 
+// "b:e,b:e" -> ranges [b, e) (nullopt when malformed or a range is empty or negative).
+std::optional<std::vector<FrameRange>> ParseRanges(const std::string& text) {
+  std::vector<FrameRange> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    const size_t colon = item.find(':');
+    if (colon == std::string::npos) return std::nullopt;
+    try {
+      size_t used_b = 0, used_e = 0;
+      const std::string b = item.substr(0, colon), e = item.substr(colon + 1);
+      FrameRange r{std::stoi(b, &used_b), std::stoi(e, &used_e)};
+      if (used_b != b.size() || used_e != e.size() || r.begin < 0 || r.end <= r.begin) {
+        return std::nullopt;
+      }
+      out.push_back(r);
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
+  return out;
+}
+
+// Drops a sequence (of those whose id matches `pattern`) whose frames meet `ranges` and names
+// the frames met, in the frames it sees. `ranges` are source frames, so a piece the engine cut
+// away from them is kept; with `relative` they are frames of whatever record the stage sees,
+// so every piece is blamed again (to exercise recursion and max_depth).
+class DropFrames : public Stage {
+ public:
+  explicit DropFrames(const Params& p)
+      : ranges_(*ParseRanges(p.GetString("ranges"))),
+        pattern_(p.GetString("pattern")),
+        relative_(p.GetBool("relative")) {}
+
+  StageResult Process(Sequence& seq) override {
+    if (::fnmatch(pattern_.c_str(), seq.ref.id.c_str(), 0) != 0) return StageResult::Keep();
+    const int T = seq.frames();
+    const int offset = relative_ ? 0 : seq.frame_offset;
+    std::vector<FrameRange> bad;
+    int frames = 0;
+    for (const FrameRange& r : ranges_) {
+      const FrameRange local{std::max(r.begin, offset) - offset,
+                             std::min(r.end, offset + T) - offset};
+      if (local.end <= local.begin) continue;
+      bad.push_back(local);
+      frames += local.size();
+    }
+    if (bad.empty()) return StageResult::Keep({{"bad_frames", 0}});
+    return StageResult::Drop("marked_frames",
+                             std::to_string(frames) + " marked frames from frame " +
+                                 std::to_string(bad.front().begin),
+                             {{"bad_frames", frames}})
+        .WithBadFrames(bad);
+  }
+
+ private:
+  const std::vector<FrameRange> ranges_;
+  const std::string pattern_;
+  const bool relative_;
+};
+
 }  // namespace
 
 extern "C" int ikeer_plugin_register(PluginContext* ctx) {
@@ -79,5 +146,19 @@ extern "C" int ikeer_plugin_register(PluginContext* ctx) {
       {"drop_by_id", "test plug-in: drop sequences whose id matches a glob",
        ParamDecls().String("pattern", "", "fnmatch glob on the sequence id"),
        [](const Params& p, const JobResources&) { return std::make_unique<DropById>(p); }});
+  StageInfo drop_frames{
+      "drop_frames", "test plug-in: drop sequences that meet frame ranges, naming the frames",
+      ParamDecls()
+          .String("ranges", "", "frame ranges \"b:e,b:e\" (source frames, end exclusive)")
+          .String("pattern", "*", "fnmatch glob on the ids it applies to")
+          .Bool("relative", false, "ranges are frames of the record seen, not source frames"),
+      [](const Params& p, const JobResources&) { return std::make_unique<DropFrames>(p); }};
+  drop_frames.validate = [](const Params& p, const std::string& where,
+                            const ikeer::retarget::LossRegistry*, Diagnostics* d) {
+    if (!ParseRanges(p.GetString("ranges"))) {
+      d->Add(0, where + ".ranges", "expected \"b:e,b:e\" with 0 <= b < e");
+    }
+  };
+  ctx->stages->Register(std::move(drop_frames));
   return 0;
 }
