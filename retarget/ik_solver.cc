@@ -255,6 +255,29 @@ void IkSolver::Evaluate(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR
   }
 }
 
+void IkSolver::EvaluateTasks(const Eigen::Matrix3d& R_WR, const double* x,
+                             const Eigen::Vector3d* p_W_target, const Eigen::Matrix3d* R_W_target,
+                             double* residuals, double* jacobian) {
+  SetFrame(R_WR, p_W_target, R_W_target, nullptr);
+  const int nq = model_.num_q();
+  const int nr = num_residuals_;
+  const int nt = num_task_residuals();
+  scratch_r_.resize(static_cast<size_t>(nr));
+  scratch_J_root_.resize(static_cast<size_t>(nr) * 3);
+  scratch_J_q_.resize(static_cast<size_t>(nr) * static_cast<size_t>(nq));
+  const double* parameters[2] = {x, x + kRootColumns};
+  double* jacobians[2] = {scratch_J_root_.data(), scratch_J_q_.data()};
+  cost_->Evaluate(parameters, scratch_r_.data(), jacobian != nullptr ? jacobians : nullptr);
+  std::copy_n(scratch_r_.data(), nt, residuals);
+  if (jacobian == nullptr) return;
+  const int n = kRootColumns + nq;
+  for (int r = 0; r < nt; ++r) {
+    std::copy_n(&scratch_J_root_[static_cast<size_t>(r) * 3], 3, jacobian + r * n);
+    std::copy_n(&scratch_J_q_[static_cast<size_t>(r) * static_cast<size_t>(nq)], nq,
+                jacobian + r * n + kRootColumns);
+  }
+}
+
 IkTaskErrors IkSolver::Errors(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
                               const Eigen::VectorXd& q, const Eigen::Vector3d* p_W_target,
                               const Eigen::Matrix3d* R_W_target) {

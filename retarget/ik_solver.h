@@ -113,6 +113,15 @@ class IkSolver {
                 const Eigen::VectorXd* q_reference, Eigen::VectorXd* residuals,
                 Eigen::MatrixXd* jacobian);
 
+  // Rows of the tasks alone (the first num_task_residuals() rows of Evaluate, without the
+  // regulariser's num_q rows) at x = [p_WR (3), q (num_q)], written into caller buffers:
+  // residuals (num_task_residuals()), jacobian (row-major num_task_residuals() x (3 + num_q),
+  // or null). No allocation: the refinement's keypoint loss calls it per frame and iteration.
+  int num_task_residuals() const { return num_residuals_ - model_.num_q(); }
+  void EvaluateTasks(const Eigen::Matrix3d& R_WR, const double* x,
+                     const Eigen::Vector3d* p_W_target, const Eigen::Matrix3d* R_W_target,
+                     double* residuals, double* jacobian);
+
   // The q closest to `q` inside the joint limits.
   Eigen::VectorXd ClampToLimits(const Eigen::VectorXd& q) const;
 
@@ -126,6 +135,8 @@ class IkSolver {
   std::vector<IkTask> tasks_;
   IkOptions options_;
   int num_residuals_ = 0;
+  // EvaluateTasks' scratch (row-major blocks as the cost writes them).
+  std::vector<double> scratch_r_, scratch_J_root_, scratch_J_q_;
   Eigen::VectorXd lower_;
   Eigen::VectorXd upper_;
   std::unique_ptr<FrameState> state_;

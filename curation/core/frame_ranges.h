@@ -21,7 +21,6 @@ std::vector<FrameRange> Dilate(const std::vector<FrameRange>& ranges, int margin
 
 // The parts of [0, frames) not covered by `bad` (sorted, disjoint) that are at least
 // `min_length` frames long.
-std::vector<FrameRange> CleanPieces(const std::vector<FrameRange>& bad, int frames,
-                                    int min_length);
+std::vector<FrameRange> CleanPieces(const std::vector<FrameRange>& bad, int frames, int min_length);
 
 }  // namespace ikeer::curation

@@ -46,10 +46,11 @@ struct RefineInputs {
 };
 
 struct RefineOptions {
-  int window = 300;
+  int window = 600;
   int overlap = 30;
-  int iterations = 8;  // Ceres iterations per outer iteration
+  int iterations = 2;  // Ceres iterations per outer iteration
   int outer_iterations = 2;
+  int line_search_steps = 0;  // Ceres's projected line search after each step (0 = off)
   double function_tolerance = 1e-7;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;

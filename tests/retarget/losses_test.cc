@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "common/test_util.h"
@@ -25,6 +26,7 @@ using testing::SourceDir;
 struct Fixture {
   RobotDescription robot;
   KeypointMap map;
+  FrameLayout layout;
   std::unique_ptr<IkSolver> solver;
   RetargetTargets targets;
   Eigen::MatrixXd contacts;
@@ -35,7 +37,8 @@ struct Fixture {
 
   Fixture()
       : robot(LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml")),
-        map(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", robot)) {
+        map(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", robot)),
+        layout(FrameLayout::FromModel(robot.model)) {
     std::vector<IkTask> tasks;
     const auto w = map.Weights("refine");
     for (int k = 0; k < map.num_keypoints(); ++k) {
@@ -85,6 +88,7 @@ struct Fixture {
     c.begin = 0;
     c.end = T;
     c.block_size = 3 + robot.model.num_q();
+    c.layout = &layout;
     for (int t = 0; t < T; ++t) {
       c.x.push_back(&x[static_cast<size_t>(t * c.block_size)]);
       c.R_WR.push_back(R[static_cast<size_t>(t)]);
@@ -153,6 +157,50 @@ TEST_P(LossJacobianTest, AnalyticMatchesCentralDifferences) {
   int checked = 0;
   EXPECT_LT(WorstJacobianError(&problem, added, &checked), 1e-4) << GetParam();
   EXPECT_EQ(checked, static_cast<int>(added.size()));
+}
+
+// The span masks are right: a residual block does not change when any coordinate outside the
+// spans it was given to Ceres with is perturbed (a block that left out a span its residual
+// depends on would make the solver blind to that dependence).
+TEST_P(LossJacobianTest, ResidualsDependOnlyOnTheirBlocks) {
+  Fixture f;
+  LossRegistry registry;
+  RegisterBuiltinLosses(&registry);
+  const LossInfo* info = registry.Find(GetParam());
+  ASSERT_NE(info, nullptr);
+  std::unique_ptr<Loss> loss = info->create(curation::DefaultParams(info->params));
+  loss->Bind(f.robot, f.map);
+  ceres::Problem problem;
+  std::vector<ceres::ResidualBlockId> added;
+  LossContext ctx = f.Context(&problem, &added);
+  loss->AddResiduals(ctx, 2.5);
+  ASSERT_FALSE(added.empty());
+  int outside_checked = 0;
+  for (ceres::ResidualBlockId id : added) {
+    const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
+    std::vector<double*> params;
+    problem.GetParameterBlocksForResidualBlock(id, &params);
+    std::set<const double*> covered;
+    for (size_t b = 0; b < params.size(); ++b) {
+      for (int c = 0; c < cost->parameter_block_sizes()[b]; ++c) covered.insert(params[b] + c);
+    }
+    std::vector<double> r0(static_cast<size_t>(cost->num_residuals())), r1(r0);
+    ASSERT_TRUE(cost->Evaluate(params.data(), r0.data(), nullptr));
+    for (double& v : f.x) {
+      if (covered.count(&v) > 0) continue;
+      const double keep = v;
+      v = keep + 0.05;
+      ASSERT_TRUE(cost->Evaluate(params.data(), r1.data(), nullptr));
+      v = keep;
+      for (size_t i = 0; i < r0.size(); ++i) ASSERT_EQ(r0[i], r1[i]) << GetParam();
+      ++outside_checked;
+    }
+  }
+  // Per-span losses leave most of every frame outside their blocks; frame losses with masks
+  // leave out the spans that cannot move their points.
+  if (std::string(GetParam()) != "keypoints") {
+    EXPECT_GT(outside_checked, 0) << GetParam();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtins, LossJacobianTest,

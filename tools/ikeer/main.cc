@@ -1,4 +1,6 @@
 // The `ikeer` command line: one executable, one subcommand per task (see `ikeer --help`).
+#include <malloc.h>
+
 #include <algorithm>
 #include <iostream>
 #include <map>
@@ -15,6 +17,13 @@ std::vector<CommandInfo>& Commands() {
 
 int main(int argc, char** argv) {
   using namespace ikeer::cli;
+  // Keep freed memory in the heap instead of handing it back to the kernel: the refinement's
+  // solver allocates and frees tens of MB per Ceres iteration (Jacobians, normal equations), and
+  // with glibc's defaults every allocation is a fresh mmap whose pages fault in again (20 % of
+  // the refinement's time; 213k page faults -> 16k on the demo job). Peak memory is unchanged; it
+  // is only not returned between uses.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"ikeer: curate robot-native co-speech motion datasets (IK-EER)", "ikeer"};
   app.set_version_flag("--version", std::string(IKEER_VERSION));
   app.require_subcommand(1);

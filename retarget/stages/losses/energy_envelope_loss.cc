@@ -5,6 +5,7 @@
 //   ∂r_t/∂x_{t±1} = ± √w / σ · fps / 2 · Σ_k v̂_{t,k}ᵀ J_k(x_{t±1}),
 // with J_k the position Jacobian of keypoint k and v̂ = v / ‖v‖ (0 when v = 0).
 #include <cmath>
+#include <memory>
 
 #include "io/error.h"
 #include "retarget/metrics/energy_ncc.h"
@@ -16,10 +17,12 @@ namespace {
 
 class EnergyCost final : public ceres::CostFunction {
  public:
-  EnergyCost(const RobotModel& model, const std::vector<BodyPoint>& points,
-             const Eigen::Matrix3d& R_WR0, const Eigen::Matrix3d& R_WR1, double fps, double mu,
-             double sigma, double z_a, double sqrt_weight)
-      : fk_(model),
+  // `fk` and `J`: the loss's scratch, shared by its costs (evaluated one at a time).
+  EnergyCost(FrameKinematics* fk, std::vector<std::vector<Eigen::MatrixXd>>* J,
+             const std::vector<BodyPoint>& points, const Eigen::Matrix3d& R_WR0,
+             const Eigen::Matrix3d& R_WR1, double fps, double mu, double sigma, double z_a,
+             double sqrt_weight)
+      : fk_(*fk),
         points_(points),
         R_WR0_(R_WR0),
         R_WR1_(R_WR1),
@@ -28,7 +31,7 @@ class EnergyCost final : public ceres::CostFunction {
         sigma_(sigma),
         z_a_(z_a),
         s_(sqrt_weight),
-        J_(2, std::vector<Eigen::MatrixXd>(points.size())) {
+        J_(*J) {
     set_num_residuals(1);
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
@@ -67,12 +70,12 @@ class EnergyCost final : public ceres::CostFunction {
   }
 
  private:
-  mutable FrameKinematics fk_;
+  FrameKinematics& fk_;                   // the loss's; it outlives the problem
   const std::vector<BodyPoint>& points_;  // owned by the loss, which outlives the problem
   const Eigen::Matrix3d R_WR0_, R_WR1_;
   const double half_fps_, mu_, sigma_, z_a_, s_;
   mutable Eigen::VectorXd v_;
-  mutable std::vector<std::vector<Eigen::MatrixXd>> J_;
+  std::vector<std::vector<Eigen::MatrixXd>>& J_;
 };
 
 class EnergyEnvelopeLoss : public Loss {
@@ -115,11 +118,16 @@ class EnergyEnvelopeLoss : public Loss {
     const double mu = e_m.mean();
     const double sigma = std::max(min_std_, std::sqrt((e_m.array() - mu).square().mean()));
     const double s = std::sqrt(weight);
+    if (!fk_) fk_ = std::make_unique<FrameKinematics>(*ctx.model);
+    J_.assign(2, std::vector<Eigen::MatrixXd>(points_.size()));
+    std::vector<int> bodies;
+    for (const BodyPoint& p : points_) bodies.push_back(p.body);
+    const std::vector<bool> spans = ctx.SpansMoving(bodies);
     for (int i = 1; i + 1 < n; ++i) {
       const size_t u = static_cast<size_t>(i);
-      ctx.Add(new EnergyCost(*ctx.model, points_, ctx.R_WR[u - 1], ctx.R_WR[u + 1], ctx.fps, mu,
+      ctx.Add(new EnergyCost(fk_.get(), &J_, points_, ctx.R_WR[u - 1], ctx.R_WR[u + 1], ctx.fps, mu,
                              sigma, z_a(i - 1), s),
-              {ctx.x[u - 1], ctx.x[u + 1]});
+              {ctx.x[u - 1], ctx.x[u + 1]}, spans);
     }
   }
 
@@ -127,6 +135,9 @@ class EnergyEnvelopeLoss : public Loss {
   const std::vector<std::string> names_;
   const double min_std_;
   std::vector<BodyPoint> points_;
+  // Scratch shared by this loss's costs (single-threaded evaluation, one loss per worker).
+  std::unique_ptr<FrameKinematics> fk_;
+  std::vector<std::vector<Eigen::MatrixXd>> J_;
 };
 
 }  // namespace

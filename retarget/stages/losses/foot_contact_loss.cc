@@ -3,6 +3,7 @@
 // there): per contact frame and sole point, r = z_W (m). Points below the floor count as much
 // as points above it, so the foot neither hovers nor sinks.
 #include <cmath>
+#include <memory>
 
 #include "io/error.h"
 #include "retarget/stages/losses/builtin_losses.h"
@@ -13,9 +14,10 @@ namespace {
 
 class SoleHeightCost final : public ceres::CostFunction {
  public:
-  SoleHeightCost(const RobotModel& model, std::vector<BodyPoint> points,
-                 const Eigen::Matrix3d& R_WR, double sqrt_weight)
-      : fk_(model), points_(std::move(points)), R_WR_(R_WR), s_(sqrt_weight) {
+  // `fk`: the loss's scratch, shared by its costs (evaluated one at a time).
+  SoleHeightCost(FrameKinematics* fk, std::vector<BodyPoint> points, const Eigen::Matrix3d& R_WR,
+                 double sqrt_weight)
+      : fk_(*fk), points_(std::move(points)), R_WR_(R_WR), s_(sqrt_weight) {
     set_num_residuals(static_cast<int>(points_.size()));
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
   }
@@ -34,7 +36,7 @@ class SoleHeightCost final : public ceres::CostFunction {
   }
 
  private:
-  mutable FrameKinematics fk_;
+  FrameKinematics& fk_;  // the loss's; it outlives the problem
   const std::vector<BodyPoint> points_;
   const Eigen::Matrix3d R_WR_;
   const double s_;
@@ -48,6 +50,7 @@ class FootContactLoss : public Loss {
   void AddResiduals(const LossContext& ctx, double weight) override {
     if (weight <= 0.0 || ctx.contacts->rows() == 0) return;
     if (soles_[0].empty() && soles_[1].empty()) soles_ = SolePoints(*ctx.robot);
+    if (!fk_) fk_ = std::make_unique<FrameKinematics>(*ctx.model);
     for (int i = 0; i < ctx.frames(); ++i) {
       std::vector<BodyPoint> points;
       for (int side = 0; side < 2; ++side) {
@@ -57,14 +60,17 @@ class FootContactLoss : public Loss {
         }
       }
       if (points.empty()) continue;
-      ctx.Add(new SoleHeightCost(*ctx.model, std::move(points), ctx.R_WR[static_cast<size_t>(i)],
+      std::vector<int> bodies;
+      for (const BodyPoint& p : points) bodies.push_back(p.body);
+      ctx.Add(new SoleHeightCost(fk_.get(), std::move(points), ctx.R_WR[static_cast<size_t>(i)],
                                  std::sqrt(weight)),
-              {ctx.x[static_cast<size_t>(i)]});
+              {ctx.x[static_cast<size_t>(i)]}, ctx.SpansMoving(bodies));
     }
   }
 
  private:
   std::array<std::vector<BodyPoint>, 2> soles_;
+  std::unique_ptr<FrameKinematics> fk_;  // scratch shared by this loss's costs
 };
 
 }  // namespace

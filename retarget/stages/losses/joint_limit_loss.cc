@@ -11,21 +11,21 @@
 namespace ikeer::retarget {
 namespace {
 
+// One span of joints at one frame; lo / hi per coordinate of the span.
 class LimitMarginCost final : public ceres::CostFunction {
  public:
-  LimitMarginCost(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, double sqrt_weight)
-      : lo_(lo), hi_(hi), s_(sqrt_weight) {
-    set_num_residuals(static_cast<int>(lo.size()));
-    mutable_parameter_block_sizes()->push_back(kRootColumns + static_cast<int>(lo.size()));
+  LimitMarginCost(Eigen::VectorXd lo, Eigen::VectorXd hi, double sqrt_weight)
+      : lo_(std::move(lo)), hi_(std::move(hi)), s_(sqrt_weight) {
+    set_num_residuals(static_cast<int>(lo_.size()));
+    mutable_parameter_block_sizes()->push_back(num_residuals());
   }
 
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const int nq = static_cast<int>(lo_.size());
-    const int n = kRootColumns + nq;
+    const int n = static_cast<int>(lo_.size());
     double* J = jacobians != nullptr ? jacobians[0] : nullptr;
-    if (J != nullptr) std::fill(J, J + nq * n, 0.0);
-    for (int j = 0; j < nq; ++j) {
-      const double q = x[0][kRootColumns + j];
+    if (J != nullptr) std::fill(J, J + n * n, 0.0);
+    for (int j = 0; j < n; ++j) {
+      const double q = x[0][j];
       double r = 0.0, d = 0.0;
       if (q > hi_[j]) {
         r = q - hi_[j];
@@ -35,7 +35,7 @@ class LimitMarginCost final : public ceres::CostFunction {
         d = -1.0;
       }
       residuals[j] = s_ * r;
-      if (J != nullptr) J[j * n + kRootColumns + j] = s_ * d;
+      if (J != nullptr) J[j * n + j] = s_ * d;
     }
     return true;
   }
@@ -59,8 +59,15 @@ class JointLimitLoss : public Loss {
       lo[j] = lower[j] + m;
       hi[j] = upper[j] - m;
     }
-    for (int i = 0; i < ctx.frames(); ++i) {
-      ctx.Add(new LimitMarginCost(lo, hi, std::sqrt(weight)), {ctx.x[static_cast<size_t>(i)]});
+    for (int sp = 0; sp < ctx.layout->num_spans(); ++sp) {
+      const FrameSpan& span = ctx.layout->span(sp);
+      if (span.offset < kRootColumns) continue;  // the root translation has no limits
+      const int j0 = span.offset - kRootColumns;
+      for (int i = 0; i < ctx.frames(); ++i) {
+        ctx.AddOnSpans(new LimitMarginCost(lo.segment(j0, span.size), hi.segment(j0, span.size),
+                                           std::sqrt(weight)),
+                       {ctx.Span(i, sp)});
+      }
     }
   }
 

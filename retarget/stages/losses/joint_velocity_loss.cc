@@ -9,26 +9,24 @@
 namespace ikeer::retarget {
 namespace {
 
+// One span of joints between two consecutive frames; vmax per coordinate of the span.
 class VelocityCost final : public ceres::CostFunction {
  public:
-  VelocityCost(const Eigen::VectorXd& vmax, double fps, double sqrt_weight)
-      : vmax_(vmax), fps_(fps), s_(sqrt_weight) {
-    set_num_residuals(static_cast<int>(vmax.size()));
-    for (int b = 0; b < 2; ++b) {
-      mutable_parameter_block_sizes()->push_back(kRootColumns + static_cast<int>(vmax.size()));
-    }
+  VelocityCost(Eigen::VectorXd vmax, double fps, double sqrt_weight)
+      : vmax_(std::move(vmax)), fps_(fps), s_(sqrt_weight) {
+    set_num_residuals(static_cast<int>(vmax_.size()));
+    for (int b = 0; b < 2; ++b) mutable_parameter_block_sizes()->push_back(num_residuals());
   }
 
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const int nq = static_cast<int>(vmax_.size());
-    const int n = kRootColumns + nq;
+    const int n = static_cast<int>(vmax_.size());
     for (int b = 0; b < 2; ++b) {
       if (jacobians != nullptr && jacobians[b] != nullptr) {
-        std::fill(jacobians[b], jacobians[b] + nq * n, 0.0);
+        std::fill(jacobians[b], jacobians[b] + n * n, 0.0);
       }
     }
-    for (int j = 0; j < nq; ++j) {
-      const double v = (x[1][kRootColumns + j] - x[0][kRootColumns + j]) * fps_;
+    for (int j = 0; j < n; ++j) {
+      const double v = (x[1][j] - x[0][j]) * fps_;
       const double excess = std::abs(v) - vmax_[j];
       if (!(excess > 0.0)) {
         residuals[j] = 0.0;
@@ -37,8 +35,8 @@ class VelocityCost final : public ceres::CostFunction {
       residuals[j] = s_ * excess;
       const double d = s_ * fps_ * (v > 0.0 ? 1.0 : -1.0);
       if (jacobians != nullptr) {
-        if (jacobians[0] != nullptr) jacobians[0][j * n + kRootColumns + j] = -d;
-        if (jacobians[1] != nullptr) jacobians[1][j * n + kRootColumns + j] = d;
+        if (jacobians[0] != nullptr) jacobians[0][j * n + j] = -d;
+        if (jacobians[1] != nullptr) jacobians[1][j * n + j] = d;
       }
     }
     return true;
@@ -56,9 +54,14 @@ class JointVelocityLoss : public Loss {
   void AddResiduals(const LossContext& ctx, double weight) override {
     if (weight <= 0.0) return;
     const Eigen::VectorXd vmax = scale_ * ctx.model->velocity_limits();
-    for (int i = 0; i + 1 < ctx.frames(); ++i) {
-      const size_t u = static_cast<size_t>(i);
-      ctx.Add(new VelocityCost(vmax, ctx.fps, std::sqrt(weight)), {ctx.x[u], ctx.x[u + 1]});
+    for (int sp = 0; sp < ctx.layout->num_spans(); ++sp) {
+      const FrameSpan& span = ctx.layout->span(sp);
+      if (span.offset < kRootColumns) continue;  // the root translation has no URDF limit
+      const Eigen::VectorXd v = vmax.segment(span.offset - kRootColumns, span.size);
+      for (int i = 0; i + 1 < ctx.frames(); ++i) {
+        ctx.AddOnSpans(new VelocityCost(v, ctx.fps, std::sqrt(weight)),
+                       {ctx.Span(i, sp), ctx.Span(i + 1, sp)});
+      }
     }
   }
 

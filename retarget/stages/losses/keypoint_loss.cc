@@ -1,7 +1,7 @@
 // Loss `keypoints`: the keypoint tracking term of ik_init, kept in the refinement so something
 // anchors the pose: per frame Σ_i w_i^p ‖p_i* − p_i‖² + w_i^r ‖R_i* − R_i‖²_F with the keypoint
 // map's `refine` weights (scaled by the loss's own scales). The residuals and analytic
-// Jacobian are IkSolver::Evaluate's (ik_solver.h), without its regulariser.
+// Jacobian are IkSolver::EvaluateTasks' (ik_solver.h): the task rows, without the regulariser.
 #include <cmath>
 
 #include "retarget/stages/losses/builtin_losses.h"
@@ -14,22 +14,20 @@ class KeypointCost final : public ceres::CostFunction {
   KeypointCost(IkSolver* solver, const RetargetTargets& targets, int t, const Eigen::Matrix3d& R_WR,
                double sqrt_weight)
       : solver_(solver), targets_(targets), t_(t), R_WR_(R_WR), sqrt_weight_(sqrt_weight) {
-    set_num_residuals(solver->num_residuals());
+    set_num_residuals(solver->num_task_residuals());
     mutable_parameter_block_sizes()->push_back(kRootColumns + solver->model().num_q());
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const int n = kRootColumns + solver_->model().num_q();
-    const Eigen::Vector3d p_WR(parameters[0][0], parameters[0][1], parameters[0][2]);
-    q_ = Eigen::Map<const Eigen::VectorXd>(parameters[0] + kRootColumns, n - kRootColumns);
-    const bool jac = jacobians != nullptr && jacobians[0] != nullptr;
-    solver_->Evaluate(R_WR_, p_WR, q_, targets_.positions(t_), targets_.rotations(t_), nullptr, &r_,
-                      jac ? &J_ : nullptr);
-    Eigen::Map<Eigen::VectorXd>(residuals, num_residuals()) = sqrt_weight_ * r_;
-    if (jac) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          jacobians[0], num_residuals(), n) = sqrt_weight_ * J_;
+    const int m = num_residuals();
+    double* J = jacobians != nullptr ? jacobians[0] : nullptr;
+    solver_->EvaluateTasks(R_WR_, parameters[0], targets_.positions(t_), targets_.rotations(t_),
+                           residuals, J);
+    for (int r = 0; r < m; ++r) residuals[r] *= sqrt_weight_;
+    if (J != nullptr) {
+      for (int k = 0; k < m * n; ++k) J[k] *= sqrt_weight_;
     }
     return true;
   }
@@ -40,8 +38,6 @@ class KeypointCost final : public ceres::CostFunction {
   const int t_;
   const Eigen::Matrix3d R_WR_;
   const double sqrt_weight_;
-  mutable Eigen::VectorXd q_, r_;
-  mutable Eigen::MatrixXd J_;
 };
 
 class KeypointLoss : public Loss {

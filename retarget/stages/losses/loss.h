@@ -8,11 +8,18 @@
 //         - {loss: keypoints, weight: 1}
 //         - {loss: energy_envelope, weight: 0.5, params: {keypoints: [left_wrist, right_wrist]}}
 //
-// The problem (refine_solver.h): one parameter block per frame, x_t = [p_WR (3), q (num_q)] in
-// the model's q order (the column order of robot_kinematics.h's Jacobians), q bounded by the
-// URDF limits; the root orientation R_WR(t) is fixed (inherited from the human). Residual
-// blocks must touch only a few neighbouring frames, so the normal equations stay banded and
-// the cost linear in the window length. The solver rebuilds the problem for every outer
+// The problem (refine_solver.h): per frame the vector x_t = [p_WR (3), q (num_q)] in the
+// model's q order (the column order of robot_kinematics.h's Jacobians), q bounded by the URDF
+// limits; the root orientation R_WR(t) is fixed (inherited from the human). Ceres sees x_t cut
+// into spans (frame_blocks.h: the root translation and one span per limb chain). A loss adds
+// costs in one of two ways:
+//   - ctx.Add(cost, {ctx.x[i], ...}): the cost's parameter blocks are whole frames (block_size
+//     each) — the simple way, and all a plug-in needs; optionally with a span mask
+//     (ctx.SpansMoving(bodies)) saying which spans its Jacobian can be non-zero on;
+//   - ctx.AddOnSpans(cost, {ctx.Span(i, s), ...}): blocks are single spans, for losses that act
+//     coordinate-wise (limits, velocities, accelerations) — much cheaper for Ceres.
+// Residual blocks must touch only a few neighbouring frames, so the normal equations stay
+// banded and the cost linear in the window length. The solver rebuilds the problem for every outer
 // iteration and calls AddResiduals again, so a loss may linearise global quantities (means,
 // norms) at the current iterate `ctx.x`.
 //
@@ -54,6 +61,7 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
+#include "retarget/stages/frame_blocks.h"
 
 namespace ikeer::retarget {
 
@@ -73,18 +81,28 @@ struct LossContext {
   int begin = 0;                      // first sequence frame of the window
   int end = 0;                        // one past the last
   int block_size = 0;                 // 3 + num_q
-  std::vector<double*> x;             // per window frame: the parameter block (block_size)
+  std::vector<double*> x;             // per window frame: x_t (block_size, contiguous)
   std::vector<Eigen::Matrix3d> R_WR;  // per window frame: the fixed root orientation
   int outer_iteration = 0;            // 0 on the first build of the problem
 
   ceres::Problem* problem = nullptr;
   std::vector<ceres::ResidualBlockId>* added = nullptr;  // the current loss's blocks
 
+  const FrameLayout* layout = nullptr;  // how x_t is cut into Ceres blocks
+
   int frames() const { return end - begin; }
-  // Adds a residual block (the problem takes ownership of `cost`) and records it for the
-  // loss's cost report.
-  void Add(ceres::CostFunction* cost, const std::vector<double*>& blocks) const {
-    added->push_back(problem->AddResidualBlock(cost, nullptr, blocks));
+  // Adds a cost over whole frames: `frames` are entries of `x` (the problem takes ownership of
+  // `cost`, whose parameter blocks must all have block_size coordinates). `spans`: the spans
+  // its Jacobian may be non-zero on (default: all); it is recorded for the loss's cost report.
+  void Add(ceres::CostFunction* cost, const std::vector<double*>& frames,
+           std::vector<bool> spans = {}) const;
+  // Adds a cost whose parameter blocks are spans, each given as Span(i, s).
+  void AddOnSpans(ceres::CostFunction* cost, const std::vector<double*>& span_blocks) const;
+  // Span s of window frame i (the pointer Ceres knows the block by).
+  double* Span(int i, int s) const { return x[static_cast<size_t>(i)] + layout->span(s).offset; }
+  // The span mask of a cost on points of `bodies` (model body indices).
+  std::vector<bool> SpansMoving(const std::vector<int>& bodies) const {
+    return layout->SpansMovingBodies(*model, bodies);
   }
 };
 

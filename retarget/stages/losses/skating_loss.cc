@@ -3,6 +3,7 @@
 //   r = (p_xy(t+1) − p_xy(t)) · fps        (m/s, two rows),
 // the skating velocity of metrics.md, squared.
 #include <cmath>
+#include <memory>
 
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/foot_points.h"
@@ -12,14 +13,10 @@ namespace {
 
 class SoleSlideCost final : public ceres::CostFunction {
  public:
-  SoleSlideCost(const RobotModel& model, std::vector<BodyPoint> points,
-                const Eigen::Matrix3d& R_WR0, const Eigen::Matrix3d& R_WR1, double fps,
-                double sqrt_weight)
-      : fk_(model),
-        points_(std::move(points)),
-        R_WR0_(R_WR0),
-        R_WR1_(R_WR1),
-        s_(sqrt_weight * fps) {
+  // `fk`: the loss's scratch, shared by its costs (evaluated one at a time).
+  SoleSlideCost(FrameKinematics* fk, std::vector<BodyPoint> points, const Eigen::Matrix3d& R_WR0,
+                const Eigen::Matrix3d& R_WR1, double fps, double sqrt_weight)
+      : fk_(*fk), points_(std::move(points)), R_WR0_(R_WR0), R_WR1_(R_WR1), s_(sqrt_weight * fps) {
     set_num_residuals(2 * static_cast<int>(points_.size()));
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
@@ -49,17 +46,21 @@ class SoleSlideCost final : public ceres::CostFunction {
   }
 
  private:
-  mutable FrameKinematics fk_;
+  FrameKinematics& fk_;  // the loss's; it outlives the problem
   const std::vector<BodyPoint> points_;
   const Eigen::Matrix3d R_WR0_, R_WR1_;
   const double s_;
 };
 
 class SkatingLoss : public Loss {
+ private:
+  std::unique_ptr<FrameKinematics> fk_;  // scratch shared by this loss's costs
+
  public:
   void AddResiduals(const LossContext& ctx, double weight) override {
     if (weight <= 0.0 || ctx.contacts->rows() == 0) return;
     const std::array<std::vector<BodyPoint>, 2> soles = SolePoints(*ctx.robot);
+    if (!fk_) fk_ = std::make_unique<FrameKinematics>(*ctx.model);
     for (int i = 0; i + 1 < ctx.frames(); ++i) {
       std::vector<BodyPoint> points;
       for (int side = 0; side < 2; ++side) {
@@ -71,9 +72,11 @@ class SkatingLoss : public Loss {
       }
       if (points.empty()) continue;
       const size_t u = static_cast<size_t>(i);
-      ctx.Add(new SoleSlideCost(*ctx.model, std::move(points), ctx.R_WR[u], ctx.R_WR[u + 1],
-                                ctx.fps, std::sqrt(weight)),
-              {ctx.x[u], ctx.x[u + 1]});
+      std::vector<int> bodies;
+      for (const BodyPoint& p : points) bodies.push_back(p.body);
+      ctx.Add(new SoleSlideCost(fk_.get(), std::move(points), ctx.R_WR[u], ctx.R_WR[u + 1], ctx.fps,
+                                std::sqrt(weight)),
+              {ctx.x[u], ctx.x[u + 1]}, ctx.SpansMoving(bodies));
     }
   }
 };

@@ -9,12 +9,13 @@
 namespace ikeer::retarget {
 namespace {
 
+// One span's accelerations at one frame; `scale` per coordinate (√w · fps² · root scale).
 class AccelerationCost final : public ceres::CostFunction {
  public:
-  AccelerationCost(int n, double sqrt_weight, double root_scale, double fps) : n_(n), scale_(n) {
-    set_num_residuals(n);
-    for (int b = 0; b < 3; ++b) mutable_parameter_block_sizes()->push_back(n);
-    for (int k = 0; k < n; ++k) scale_[k] = sqrt_weight * fps * fps * (k < 3 ? root_scale : 1.0);
+  explicit AccelerationCost(std::vector<double> scale)
+      : n_(static_cast<int>(scale.size())), scale_(std::move(scale)) {
+    set_num_residuals(n_);
+    for (int b = 0; b < 3; ++b) mutable_parameter_block_sizes()->push_back(n_);
   }
 
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
@@ -31,7 +32,7 @@ class AccelerationCost final : public ceres::CostFunction {
 
  private:
   const int n_;
-  std::vector<double> scale_;
+  const std::vector<double> scale_;
 };
 
 class SmoothnessLoss : public Loss {
@@ -39,10 +40,21 @@ class SmoothnessLoss : public Loss {
   explicit SmoothnessLoss(const curation::Params& p) : root_scale_(p.GetDouble("root_scale")) {}
   void AddResiduals(const LossContext& ctx, double weight) override {
     if (weight <= 0.0) return;
+    const double c = std::sqrt(weight) * ctx.fps * ctx.fps;
+    // Coordinate-wise, so one cost per span: Ceres gets span-sized diagonal blocks.
+    std::vector<std::vector<double>> scales(static_cast<size_t>(ctx.layout->num_spans()));
+    for (int sp = 0; sp < ctx.layout->num_spans(); ++sp) {
+      const FrameSpan& span = ctx.layout->span(sp);
+      for (int k = 0; k < span.size; ++k) {
+        scales[static_cast<size_t>(sp)].push_back(
+            c * (span.offset + k < kRootColumns ? root_scale_ : 1.0));
+      }
+    }
     for (int i = 1; i + 1 < ctx.frames(); ++i) {
-      const size_t u = static_cast<size_t>(i);
-      ctx.Add(new AccelerationCost(ctx.block_size, std::sqrt(weight), root_scale_, ctx.fps),
-              {ctx.x[u - 1], ctx.x[u], ctx.x[u + 1]});
+      for (int sp = 0; sp < ctx.layout->num_spans(); ++sp) {
+        ctx.AddOnSpans(new AccelerationCost(scales[static_cast<size_t>(sp)]),
+                       {ctx.Span(i - 1, sp), ctx.Span(i, sp), ctx.Span(i + 1, sp)});
+      }
     }
   }
 
