@@ -14,7 +14,12 @@ stages:
   - stage: human_plausibility
   - stage: human_fk
   - stage: ik_init
+  - stage: ikeer_refine
+  - stage: robot_attributes
   - stage: retarget_metrics
+# A local defect (a second of floating, a glitch) costs only the frames around it: the clean
+# pieces of at least 4 s are kept as <id>_partNN samples.
+trim: {policy: trim, min_piece_s: 4.0, margin_s: 0.5}
 output:
   dir: /data/ikeer/beat2_g1
   shard_max_mb: 512

@@ -64,11 +64,6 @@ class RunLog {
   std::ofstream out_;
 };
 
-std::string RobotHash(const retarget::RobotDescription& robot) {
-  return io::Sha256Hex(io::Sha256FileHex(robot.yaml_path.string()) +
-                       io::Sha256FileHex(robot.urdf_path.string()));
-}
-
 // Flattens nested JSON into "a.b[2].c" -> value, to say what changed between two configs.
 void Flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
   if (j.is_object()) {
@@ -357,7 +352,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
     try {
       auto robot =
           std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
-      resources.robot_hash = RobotHash(*robot);
+      resources.robot_hash = retarget::RobotDescriptionHash(*robot);
       resources.robot = robot;
     } catch (const Error& e) {
       throw ConfigError({{job.file, 0, "robot", e.what()}});

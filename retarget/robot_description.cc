@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "io/error.h"
+#include "io/hash.h"
 #include "retarget/yaml_file_reader.h"
 
 namespace ikeer::retarget {
@@ -115,6 +116,13 @@ RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml) {
     }
   }
   return d;
+}
+
+std::string RobotDescriptionHash(const RobotDescription& robot) {
+  std::string parts =
+      io::Sha256FileHex(robot.yaml_path.string()) + io::Sha256FileHex(robot.urdf_path.string());
+  if (!robot.collision_path.empty()) parts += io::Sha256FileHex(robot.collision_path.string());
+  return io::Sha256Hex(parts);
 }
 
 }  // namespace ikeer::retarget

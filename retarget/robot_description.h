@@ -57,4 +57,9 @@ struct RobotDescription {
 
 RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml);
 
+// SHA-256 over the description's files (robot.yaml, the URDF, the collision capsules when
+// declared): a run's robot identity (run.json) and the key of robot-derived caches such as the
+// reachability maps. Throws Error if a file cannot be read.
+std::string RobotDescriptionHash(const RobotDescription& robot);
+
 }  // namespace ikeer::retarget

@@ -26,7 +26,7 @@
 #include "curation/core/stage_registry.h"
 
 // Bumped whenever PluginContext or the interfaces it reaches change incompatibly.
-#define IKEER_PLUGIN_ABI_VERSION 1
+#define IKEER_PLUGIN_ABI_VERSION 2
 
 namespace ikeer::retarget {
 class LossRegistry;

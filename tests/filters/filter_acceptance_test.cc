@@ -1,8 +1,9 @@
 // Acceptance of the filters (issue #5): on a demo corpus with injected defects, a real
-// `ikeer run` of the filter stages catches >= 95 % of the defective sequences with the right
-// reason and drops <= 5 % of the clean ones. The truth is the generator's defects.json; the
-// corpus is generated here from seed 20261212, chosen by the lead before any threshold was
-// tuned and not to be changed to make this pass.
+// `ikeer run` of the filter stages — human_plausibility before retargeting, robot_attributes
+// after ik_init + ikeer_refine — catches >= 95 % of the defective sequences with the right
+// reason and drops <= 5 % of the clean ones (so the robot filter must keep clean motion). The truth
+// is the generator's defects.json; the corpus is generated here from seed 20261212, chosen by the
+// lead before any threshold was tuned and not to be changed to make this pass.
 //
 // Expected reason per defect kind (stage/reason; file-level kinds may be caught by `load`):
 //   floating            human_plausibility/floating
@@ -71,6 +72,10 @@ TEST(FilterAcceptance, CatchesDefectsWithTheRightReasonAndKeepsCleanSequences) {
                     "\nstages:\n"
                     "  - stage: load\n"
                     "  - stage: human_plausibility\n"
+                    "  - stage: human_fk\n"
+                    "  - stage: ik_init\n"
+                    "  - stage: ikeer_refine\n"
+                    "  - stage: robot_attributes\n"
                     "run:\n  progress: none\n");
   const fs::path out = dir / "out";
   const CommandResult run =

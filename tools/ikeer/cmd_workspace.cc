@@ -109,13 +109,6 @@ ReachSetup ReadReachSetup(const curation::JobConfig& job, const curation::StageR
   return s;
 }
 
-// The same hash the runner stores as JobResources::robot_hash (curation/runner.cc RobotHash):
-// the cache key must match the one the stage computes during `ikeer run`.
-std::string RobotHash(const retarget::RobotDescription& robot) {
-  return io::Sha256Hex(io::Sha256FileHex(robot.yaml_path.string()) +
-                       io::Sha256FileHex(robot.urdf_path.string()));
-}
-
 // ---- the human side ----------------------------------------------------------------------
 
 struct HumanTargets {
@@ -446,7 +439,7 @@ int Run(const Args& args) {
   try {
     auto robot =
         std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
-    resources.robot_hash = RobotHash(*robot);
+    resources.robot_hash = retarget::RobotDescriptionHash(*robot);
     resources.robot = robot;
   } catch (const Error& e) {
     throw curation::ConfigError({{job.file, 0, "robot", e.what()}});
