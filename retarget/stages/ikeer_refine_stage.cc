@@ -302,7 +302,10 @@ curation::StageInfo IkeerRefineStageInfo() {
             "the objective: a list of {loss: <registered loss>, weight: w, params: {...}}")
       .String("init", "ik_init", "start from the ik_init trajectory, or from the zero pose",
               {"ik_init", "neutral"})
-      .Int("window", 600, 3, 1000000, "frames per Ceres problem (longer sequences: windows)")
+      .Int("window", 300, 3, 1000000,
+           "frames per Ceres problem (longer sequences: windows); energy_envelope normalises E_m "
+           "and E_a per window, so this is also its time scale (600 lowers Align on the demo "
+           "corpus)")
       .Int("overlap", 30, 0, 100000, "frames shared by consecutive windows (blended)")
       .Int("iterations", 2, 1, 10000,
            "Ceres iterations per outer iteration (the start is ik_init's optimum; 2 x 2 gives "

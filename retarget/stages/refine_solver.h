@@ -46,7 +46,7 @@ struct RefineInputs {
 };
 
 struct RefineOptions {
-  int window = 600;
+  int window = 300;
   int overlap = 30;
   int iterations = 2;  // Ceres iterations per outer iteration
   int outer_iterations = 2;

@@ -184,7 +184,7 @@ wait_for 60 "slurmd to register (node idle)" node_idle
 log "cluster up: slurmctld :$CTLD_PORT, slurmd :$SLURMD_PORT, conf $SLURM_CONF"
 
 # ---- corpus, job, single-process reference --------------------------------------------------
-"$IKEER" make-demo-corpus --out "$W/corpus" --sequences 9 --seconds 12 --seed 5 >/dev/null
+"$IKEER" make-demo-corpus --out "$W/corpus" --sequences 9 --seconds 30 --seed 5 >/dev/null
 JOB="$W/job.yaml"
 {
   echo "name: slurm_test"
@@ -193,11 +193,9 @@ JOB="$W/job.yaml"
   echo "  path: \"$W/corpus\""
   echo "robot: \"$SRC/configs/robots/unitree_g1_29dof/robot.yaml\""
   echo "stages:"
-  # The demo job's stages, plus the refinement so that each task runs long enough to be
-  # cancelled while it works.
+  # The demo job's stages (they include the refinement, so each task runs long enough to be
+  # cancelled while it works).
   awk '/^stages:/ {f = 1; next} /^[^ #]/ {f = 0} f' "$SRC/configs/demo.yaml"
-  echo "  - stage: ikeer_refine"
-  echo "    needs: [ik_init]"
   echo "output:"
   echo "  dir: \"$W/reference\""
   # One sample per shard: a kept sequence is committed as soon as it is done, so a cancelled
@@ -206,7 +204,7 @@ JOB="$W/job.yaml"
   echo "run:"
   echo "  progress: log"
 } >"$JOB"
-grep -q "stage: ik_init" "$JOB" || fail "could not copy the stages of configs/demo.yaml"
+grep -q "stage: ikeer_refine" "$JOB" || fail "could not copy the stages of configs/demo.yaml"
 
 log "reference: ikeer run (single process)"
 rc=0
