@@ -145,12 +145,16 @@ HumanTargets ComputeHumanTargets(const curation::JobConfig& job,
     curation::Sequence seq;
     seq.ref = ref;
     std::string problem;
+    // A broken sequence is skipped and listed, never the end of the command (stages throw
+    // for inputs they cannot work with, as the runner expects).
     for (const std::unique_ptr<curation::Stage>& stage : stages) {
-      const curation::StageResult r = stage->Process(seq);
-      if (r.decision != curation::Decision::kKeep) {
-        problem = r.reason + ": " + r.details;
-        break;
+      try {
+        const curation::StageResult r = stage->Process(seq);
+        if (r.decision != curation::Decision::kKeep) problem = r.reason + ": " + r.details;
+      } catch (const std::exception& e) {
+        problem = e.what();
       }
+      if (!problem.empty()) break;
     }
     retarget::RetargetTargets targets;
     if (problem.empty()) {
