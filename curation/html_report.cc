@@ -102,6 +102,7 @@ std::string AsString(const json& v) {
 
 // Reason colours: the same reason name gets the same colour in every stage's bar.
 const char* const kKeptFill = "#4c9a2a";
+const char* const kTrimFill = "#9fd3c7";  // cut into pieces (trim policy): not lost
 const char* const kDropFills[] = {"#f39c12", "#e67e22", "#d4ac0d", "#af7ac5",
                                   "#5dade2", "#a04000", "#f5b041", "#7d3c98"};
 const char* const kFailFills[] = {"#c0392b", "#922b21", "#e74c3c", "#641e16"};
@@ -326,10 +327,15 @@ class Page {
     }
     std::map<std::string, std::string> drop_fill, fail_fill;
     std::vector<BarRow> bars;
+    // Under the trim policy a stage may cut a sequence into pieces instead of dropping it
+    // (stats: `trimmed {reason: n}` per stage); the column only exists for such runs.
+    bool any_trim = false;
+    for (const json& s : stages) any_trim = any_trim || Member(s, "trimmed").is_object();
     std::string table =
         "<table id=\"funnel-table\"><tr><th>stage</th><th>in</th><th>kept</th><th>dropped</th>"
-        "<th>drops by reason</th><th>failed</th><th>fails by reason</th><th>time (s)</th>"
-        "<th>ms / sequence</th></tr>\n";
+        "<th>drops by reason</th>" +
+        std::string(any_trim ? "<th>cut into pieces</th>" : "") +
+        "<th>failed</th><th>fails by reason</th><th>time (s)</th><th>ms / sequence</th></tr>\n";
     double max_in = 0;
     for (size_t i = 0; i < stages.size(); ++i) {
       const json& s = stages[i];
@@ -369,6 +375,18 @@ class Page {
         }
       };
       reasons(Member(s, "dropped"), "dropped", false, &dropped, &drop_list);
+      std::string trim_list;
+      const json& trimmed = Member(s, "trimmed");
+      if (trimmed.is_object()) {
+        for (const auto& [reason, count_json] : trimmed.items()) {
+          const int64_t n = AsCount(count_json, Where(w + ".trimmed." + reason));
+          bar.segments.push_back(
+              {static_cast<double>(n), kTrimFill,
+               name + ": cut into pieces (" + reason + ") " + std::to_string(n)});
+          trim_list += "<li><span class=\"swatch\" style=\"background:" + std::string(kTrimFill) +
+                       "\"></span>" + EscapeXml(reason) + ": " + std::to_string(n) + "</li>";
+        }
+      }
       // Fails without a reason breakdown still take their share of the bar.
       int64_t failed_listed = 0;
       reasons(Member(s, "failed_reasons"), "failed_reasons", true, &failed_listed, &fail_list);
@@ -382,6 +400,8 @@ class Page {
           "<tr data-stage=\"" + EscapeXml(name) + "\">" + Td(EscapeXml(name)) + Num(in) +
           Num(kept) + Num(dropped) +
           Td(drop_list.empty() ? "" : "<ul class=\"reasons\">" + drop_list + "</ul>") +
+          (any_trim ? Td(trim_list.empty() ? "" : "<ul class=\"reasons\">" + trim_list + "</ul>")
+                    : std::string()) +
           Num(failed) +
           Td(fail_list.empty() ? "" : "<ul class=\"reasons\">" + fail_list + "</ul>") +
           Td(FormatFixed(seconds, 2), "num") +
@@ -392,9 +412,29 @@ class Page {
     h += "<p>Each bar is the sequences that reached the stage: <span class=\"swatch\" "
          "style=\"background:" +
          std::string(kKeptFill) +
-         "\"></span>kept, then drops and fails by reason (hover for counts).</p>\n";
+         "\"></span>kept, then drops and fails by reason (hover for counts)." +
+         (any_trim ? TrimSummary() : std::string()) + "</p>\n";
     h += "<div class=\"chart\">" + StackedBarChart(bars, max_in) + "</div>\n" + table;
     return h + "</section>\n";
+  }
+
+  // One sentence on what the trim policy did (stats.json `trim`), after the funnel's legend.
+  std::string TrimSummary() const {
+    const json& t = Member(in_.stats, "trim");
+    std::string h = " <span class=\"swatch\" style=\"background:" + std::string(kTrimFill) +
+                    "\"></span>cut into pieces (trim policy): the stage dropped the bad frames and "
+                    "each clean piece went on as its own unit.";
+    if (!t.is_object()) return h;
+    const json& pieces = Member(t, "pieces");
+    h += " " + std::to_string(AsCount(Member(t, "sequences"), Where("trim.sequences"))) +
+         " sequence(s) cut, " +
+         FormatFixed(AsNumber(Member(t, "seconds_cut"), Where("trim.seconds_cut")), 1) +
+         " s removed; pieces kept " +
+         std::to_string(AsCount(Member(pieces, "kept"), Where("trim.pieces.kept"))) + ", dropped " +
+         std::to_string(AsCount(Member(pieces, "dropped"), Where("trim.pieces.dropped"))) +
+         ", failed " +
+         std::to_string(AsCount(Member(pieces, "failed"), Where("trim.pieces.failed"))) + ".";
+    return h;
   }
 
   std::string Reasons() const {

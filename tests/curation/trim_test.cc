@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -162,6 +163,13 @@ void ExpectSliceOf(const SampleSet& trimmed, const std::string& id, const Piece&
   EXPECT_EQ(meta["trim"]["piece"], std::stoi(p.suffix.substr(5)));
 }
 
+// "%.1f", as the report prints seconds.
+std::string FormatSeconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f", s);
+  return buf;
+}
+
 TEST(Trim, DemoCorpusIsWhatTheExpectationsAssume) {
   const json defects = json::parse(ReadTextFile(Corpus() / "defects.json"));
   ASSERT_EQ(defects["sequences"].size(), static_cast<size_t>(kSequences));
@@ -280,6 +288,14 @@ TEST(Trim, ListingsHaveOneManifestRowPerPieceAndStatsCountTheCuts) {
   EXPECT_EQ(by_stage["cut_b"]["dropped"], json({{"marked_frames", 1}}));
   EXPECT_EQ(by_stage["cut_b"]["trimmed"], json({{"marked_frames", 1}}));
   EXPECT_EQ(by_stage["synthetic_retarget"]["in"], 9);
+
+  // The run report shows the cuts in the funnel: a column, cut_a's count and the summary.
+  const std::string html = ReadTextFile(out / "report.html");
+  EXPECT_NE(html.find("<th>cut into pieces</th>"), std::string::npos);
+  EXPECT_NE(html.find("cut_a: cut into pieces (marked_frames) 5"), std::string::npos);
+  EXPECT_NE(html.find("5 sequence(s) cut, " + FormatSeconds((5 * 135 + 70) / kFps) +
+                      " s removed; pieces kept 9, dropped 1, failed 0."),
+            std::string::npos);
 }
 
 TEST(Trim, ReportSaysWhatWasCutAndWhatBecameOfEachPiece) {
