@@ -18,6 +18,7 @@
 #include "retarget/ground_contact.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
@@ -34,12 +35,6 @@ using curation::StageResult;
 
 constexpr char kStageName[] = "robot_attributes";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// PHUMA's 12 G_MPJPE keypoints (metrics.md), by keypoint-map name: the set retarget_metrics
-// reports, so this filter's pose_error is the number in the report.
-const char* const kMpjpeKeypoints[] = {
-    "left_hip",      "right_hip",      "left_knee",  "right_knee",  "left_ankle", "right_ankle",
-    "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist"};
 
 std::string Num(double v, int digits = 3) {
   char buf[64];
@@ -81,7 +76,8 @@ class RobotAttributesStage : public curation::Stage {
         CollisionModel::Load(robot_->collision_path, robot_->model));
     map_ = std::make_unique<retarget::KeypointMap>(
         retarget::KeypointMap::Load(retarget::ResolveKeypointMapPath(p, r, kStageName), *robot_));
-    for (const char* name : kMpjpeKeypoints) mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
+    for (const char* name : retarget::kPhumaMpjpeKeypoints)
+      mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
     for (const retarget::FootDescription& foot : robot_->feet) {
       foot_points_.push_back(foot.toe);
       foot_points_.push_back(foot.heel);

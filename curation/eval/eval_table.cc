@@ -15,6 +15,7 @@
 #include "io/npy.h"
 #include "io/onsets.h"
 #include "io/tar_writer.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -274,10 +275,13 @@ void ForEachRobotSample(
 }  // namespace
 
 const std::vector<EvalUpperLink>& EvalUpperLinks() {
-  static const std::vector<EvalUpperLink> links = {
-      {"torso_link", 9},           {"left_shoulder_yaw_link", 16}, {"right_shoulder_yaw_link", 17},
-      {"left_elbow_link", 18},     {"right_elbow_link", 19},       {"left_wrist_yaw_link", 20},
-      {"right_wrist_yaw_link", 21}};
+  static const std::vector<EvalUpperLink> links = [] {
+    std::vector<EvalUpperLink> l;
+    for (const retarget::UpperBodyLink& u : retarget::kUpperBodyLinks) {
+      l.push_back({u.link, u.human_joint});
+    }
+    return l;
+  }();
   return links;
 }
 

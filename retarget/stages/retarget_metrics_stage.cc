@@ -8,6 +8,7 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/metrics/align_bc.h"
 #include "retarget/metrics/energy_ncc.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
@@ -25,27 +26,6 @@ using curation::StageResult;
 constexpr char kStageName[] = "retarget_metrics";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// PHUMA's 12 keypoints (metrics.md), by keypoint-map name.
-const char* const kMpjpeKeypoints[] = {
-    "left_hip",      "right_hip",      "left_knee",  "right_knee",  "left_ankle", "right_ankle",
-    "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist"};
-
-// Robot links standing for the upper-body joints U of the Align metric, with the SMPL-X joint
-// whose BEAT2 mean speed normalises them and the limb chain whose scale applies ("" = root).
-struct UpperLink {
-  const char* link;
-  int human_joint;
-  const char* chain;
-};
-const UpperLink kUpperLinks[] = {
-    {"torso_link", 9, ""},
-    {"left_shoulder_yaw_link", 16, "left_arm"},
-    {"right_shoulder_yaw_link", 17, "right_arm"},
-    {"left_elbow_link", 18, "left_arm"},
-    {"right_elbow_link", 19, "right_arm"},
-    {"left_wrist_yaw_link", 20, "left_arm"},
-    {"right_wrist_yaw_link", 21, "right_arm"},
-};
 const int kHumanUpper[] = {9, 16, 17, 18, 19, 20, 21};
 const char* const kJerkLinks[] = {"left_wrist_yaw_link", "right_wrist_yaw_link",
                                   "left_ankle_roll_link", "right_ankle_roll_link"};
@@ -60,8 +40,10 @@ class RetargetMetricsStage : public curation::Stage {
     map_ = std::make_unique<KeypointMap>(
         KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_));
     const RobotModel& model = robot_->model;
-    for (const char* name : kMpjpeKeypoints) mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
-    for (const UpperLink& u : kUpperLinks) upper_frames_.push_back(model.FrameIndex(u.link));
+    for (const char* name : kPhumaMpjpeKeypoints)
+      mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
+    for (const UpperBodyLink& u : kUpperBodyLinks)
+      upper_frames_.push_back(model.FrameIndex(u.link));
     for (const char* link : kJerkLinks) jerk_frames_.push_back(model.FrameIndex(link));
     for (size_t f = 0; f < robot_->feet.size() && f < 2; ++f) {
       foot_points_.push_back(robot_->feet[f].toe);
@@ -169,12 +151,12 @@ class RetargetMetricsStage : public curation::Stage {
       m["ncc_human"] = EnergyNcc(human_upper, fps, seq.audio_energy);
       m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;
       Eigen::VectorXd mean_speed(upper_frames_.size());
-      for (size_t i = 0; i < std::size(kUpperLinks); ++i) {
+      for (size_t i = 0; i < std::size(kUpperBodyLinks); ++i) {
         double scale = scaling.root_scale;
         for (const auto& c : scaling.chains) {
-          if (c.name == kUpperLinks[i].chain) scale = c.scale;
+          if (c.name == kUpperBodyLinks[i].chain) scale = c.scale;
         }
-        mean_speed(i) = kBeat2MeanJointSpeed[kUpperLinks[i].human_joint] * scale;
+        mean_speed(i) = kBeat2MeanJointSpeed[kUpperBodyLinks[i].human_joint] * scale;
       }
       m["align_robot"] = AlignSequence(upper_rel, mean_speed, fps, seq.audio, mode_).bc;
     } else {
