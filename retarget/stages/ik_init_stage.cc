@@ -1,4 +1,5 @@
 #include "retarget/stages/ik_init_stage.h"
+#include "retarget/keypoint_tasks.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -26,25 +27,6 @@ using curation::StageResult;
 
 constexpr char kStageName[] = "ik_init";
 
-std::vector<IkTask> TasksFromMap(const KeypointMap& map, const Params& p) {
-  const std::vector<KeypointWeights> w = map.Weights(kStageName);
-  const double ps = p.GetDouble("position_weight_scale");
-  const double rs = p.GetDouble("rotation_weight_scale");
-  std::vector<IkTask> tasks;
-  for (int k = 0; k < map.num_keypoints(); ++k) {
-    const Keypoint& kp = map.keypoint(k);
-    IkTask task;
-    task.name = kp.name;
-    task.body = kp.body;
-    task.p_BP = kp.p_BP;
-    task.frame = kp.rotation_frame;
-    task.position_weight = ps * w[static_cast<size_t>(k)].position;
-    task.rotation_weight = rs * w[static_cast<size_t>(k)].rotation;
-    tasks.push_back(task);
-  }
-  return tasks;
-}
-
 IkOptions OptionsFromParams(const Params& p) {
   IkOptions o;
   o.max_iterations = static_cast<int>(p.GetInt("max_iterations"));
@@ -59,7 +41,10 @@ class IkInitStage : public curation::Stage {
   IkInitStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
         map_(KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_)),
-        solver_(robot_->model, TasksFromMap(map_, p), OptionsFromParams(p)),
+        solver_(robot_->model,
+                IkTasksFromMap(map_, kStageName, p.GetDouble("position_weight_scale"),
+                               p.GetDouble("rotation_weight_scale")),
+                OptionsFromParams(p)),
         q_start_(Eigen::VectorXd::Zero(robot_->model.num_q())) {
     contact_options_.max_step_m = p.GetDouble("contact_max_step_m");
     contact_options_.height_band_m = p.GetDouble("contact_height_band_m");

@@ -1,4 +1,5 @@
 #include "retarget/stages/ikeer_refine_stage.h"
+#include "retarget/keypoint_tasks.h"
 
 #include "retarget/stages/keypoint_map_path.h"
 
@@ -148,7 +149,10 @@ class IkeerRefineStage : public curation::Stage {
   IkeerRefineStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
         map_(KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_)),
-        solver_(robot_->model, Tasks(p), IkOptions{}),
+        solver_(robot_->model,
+                IkTasksFromMap(map_, "refine", p.GetDouble("position_weight_scale"),
+                               p.GetDouble("rotation_weight_scale")),
+                IkOptions{}),
         neutral_(p.GetString("init") == "neutral") {
     std::shared_ptr<const LossRegistry> registry = r.losses ? r.losses : BuiltinRegistry();
     curation::Diagnostics d;
@@ -215,23 +219,6 @@ class IkeerRefineStage : public curation::Stage {
   }
 
  private:
-  std::vector<IkTask> Tasks(const Params& p) const {
-    const std::vector<KeypointWeights> w = map_.Weights("refine");
-    std::vector<IkTask> tasks;
-    for (int k = 0; k < map_.num_keypoints(); ++k) {
-      const Keypoint& kp = map_.keypoint(k);
-      IkTask t;
-      t.name = kp.name;
-      t.body = kp.body;
-      t.p_BP = kp.p_BP;
-      t.frame = kp.rotation_frame;
-      t.position_weight = p.GetDouble("position_weight_scale") * w[static_cast<size_t>(k)].position;
-      t.rotation_weight = p.GetDouble("rotation_weight_scale") * w[static_cast<size_t>(k)].rotation;
-      tasks.push_back(t);
-    }
-    return tasks;
-  }
-
   // The zero pose (clamped into the limits) with the root placed on the root keypoint.
   RobotTrajectory NeutralStart(const RetargetTargets& targets) const {
     const int T = targets.frames();

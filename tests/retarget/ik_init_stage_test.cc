@@ -28,6 +28,7 @@
 #include "retarget/human_scaling.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/keypoint_tasks.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -262,14 +263,7 @@ TEST(IkInitStageTest, NoFlipsWhenStartingMidSequence) {
   const FootContacts contacts = DetectFootContacts(human);
   const RetargetTargets targets =
       ComputeRetargetTargets(map, ComputeHumanScaling(map, human.skeleton()), human, contacts);
-  const std::vector<KeypointWeights> w = map.Weights("ik_init");
-  std::vector<IkTask> tasks;
-  for (int k = 0; k < map.num_keypoints(); ++k) {
-    const Keypoint& kp = map.keypoint(k);
-    tasks.push_back({kp.name, kp.body, kp.p_BP, kp.rotation_frame,
-                     w[static_cast<size_t>(k)].position, w[static_cast<size_t>(k)].rotation});
-  }
-  IkSolver solver(G1()->model, tasks, IkOptions{});
+  IkSolver solver(G1()->model, IkTasksFromMap(map, "ik_init"), IkOptions{});
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(29);
   const IkSequence full = SolveIkSequence(&solver, targets, 0, 300, zero);
   for (const int begin : {100, 50, 220}) {

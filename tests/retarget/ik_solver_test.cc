@@ -14,6 +14,7 @@
 #include "io/error.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/keypoint_tasks.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
 #include "retarget/rotation.h"
@@ -37,16 +38,7 @@ const KeypointMap& Map() {
 }
 
 // The shipped map's keypoints as IK tasks with its ik_init weights.
-std::vector<IkTask> MapTasks() {
-  const std::vector<KeypointWeights> w = Map().Weights("ik_init");
-  std::vector<IkTask> tasks;
-  for (int k = 0; k < Map().num_keypoints(); ++k) {
-    const Keypoint& kp = Map().keypoint(k);
-    tasks.push_back({kp.name, kp.body, kp.p_BP, kp.rotation_frame,
-                     w[static_cast<size_t>(k)].position, w[static_cast<size_t>(k)].rotation});
-  }
-  return tasks;
-}
+std::vector<IkTask> MapTasks() { return IkTasksFromMap(Map(), "ik_init"); }
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng, double max_angle) {
   std::normal_distribution<double> n(0.0, 1.0);

@@ -11,6 +11,7 @@
 #include "curation/core/diagnostics.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/keypoint_tasks.h"
 #include "retarget/metrics/energy_ncc.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
@@ -39,14 +40,7 @@ struct Fixture {
       : robot(LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml")),
         map(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", robot)),
         layout(FrameLayout::FromModel(robot.model)) {
-    std::vector<IkTask> tasks;
-    const auto w = map.Weights("refine");
-    for (int k = 0; k < map.num_keypoints(); ++k) {
-      const Keypoint& kp = map.keypoint(k);
-      tasks.push_back({kp.name, kp.body, kp.p_BP, kp.rotation_frame,
-                       w[static_cast<size_t>(k)].position, w[static_cast<size_t>(k)].rotation});
-    }
-    solver = std::make_unique<IkSolver>(robot.model, tasks, IkOptions{});
+    solver = std::make_unique<IkSolver>(robot.model, IkTasksFromMap(map, "refine"), IkOptions{});
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const int K = map.num_keypoints();
@@ -141,18 +135,31 @@ double WorstJacobianError(ceres::Problem* problem,
 
 class LossJacobianTest : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(LossJacobianTest, AnalyticMatchesCentralDifferences) {
+// A built-in loss with its default parameters, its residual blocks added (weight 2.5) to a
+// problem over the fixture's window.
+struct BuiltLoss {
   Fixture f;
-  LossRegistry registry;
-  RegisterBuiltinLosses(&registry);
-  const LossInfo* info = registry.Find(GetParam());
-  ASSERT_NE(info, nullptr);
-  std::unique_ptr<Loss> loss = info->create(curation::DefaultParams(info->params));
-  loss->Bind(f.robot, f.map);
+  std::unique_ptr<Loss> loss;
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> added;
-  LossContext ctx = f.Context(&problem, &added);
-  loss->AddResiduals(ctx, 2.5);
+
+  explicit BuiltLoss(const std::string& name) {
+    LossRegistry registry;
+    RegisterBuiltinLosses(&registry);
+    const LossInfo* info = registry.Find(name);
+    if (info == nullptr) return;
+    loss = info->create(curation::DefaultParams(info->params));
+    loss->Bind(f.robot, f.map);
+    LossContext ctx = f.Context(&problem, &added);
+    loss->AddResiduals(ctx, 2.5);
+  }
+};
+
+TEST_P(LossJacobianTest, AnalyticMatchesCentralDifferences) {
+  BuiltLoss b(GetParam());
+  ASSERT_NE(b.loss, nullptr) << GetParam();
+  ceres::Problem& problem = b.problem;
+  const std::vector<ceres::ResidualBlockId>& added = b.added;
   ASSERT_FALSE(added.empty()) << GetParam() << " added no residual blocks";
   int checked = 0;
   EXPECT_LT(WorstJacobianError(&problem, added, &checked), 1e-4) << GetParam();
@@ -163,17 +170,10 @@ TEST_P(LossJacobianTest, AnalyticMatchesCentralDifferences) {
 // spans it was given to Ceres with is perturbed (a block that left out a span its residual
 // depends on would make the solver blind to that dependence).
 TEST_P(LossJacobianTest, ResidualsDependOnlyOnTheirBlocks) {
-  Fixture f;
-  LossRegistry registry;
-  RegisterBuiltinLosses(&registry);
-  const LossInfo* info = registry.Find(GetParam());
-  ASSERT_NE(info, nullptr);
-  std::unique_ptr<Loss> loss = info->create(curation::DefaultParams(info->params));
-  loss->Bind(f.robot, f.map);
-  ceres::Problem problem;
-  std::vector<ceres::ResidualBlockId> added;
-  LossContext ctx = f.Context(&problem, &added);
-  loss->AddResiduals(ctx, 2.5);
+  BuiltLoss b(GetParam());
+  ASSERT_NE(b.loss, nullptr) << GetParam();
+  ceres::Problem& problem = b.problem;
+  const std::vector<ceres::ResidualBlockId>& added = b.added;
   ASSERT_FALSE(added.empty());
   int outside_checked = 0;
   for (ceres::ResidualBlockId id : added) {
@@ -186,7 +186,7 @@ TEST_P(LossJacobianTest, ResidualsDependOnlyOnTheirBlocks) {
     }
     std::vector<double> r0(static_cast<size_t>(cost->num_residuals())), r1(r0);
     ASSERT_TRUE(cost->Evaluate(params.data(), r0.data(), nullptr));
-    for (double& v : f.x) {
+    for (double& v : b.f.x) {
       if (covered.count(&v) > 0) continue;
       const double keep = v;
       v = keep + 0.05;
