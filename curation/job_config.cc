@@ -6,6 +6,7 @@
 #include <set>
 
 #include "curation/core/diagnostics.h"
+#include "curation/core/products.h"
 #include "curation/stage_graph.h"
 #include "io/hash.h"
 
@@ -36,6 +37,23 @@ const ParamDecls& OutputDecls() {
         .Bool("write_audio", true, "store the audio span of each sample (.audio.wav)")
         .Bool("reports", true, "write reports/<id>.json for every sequence")
         .Bool("gmr_export", false, "also write a GMR-compatible .npz per kept sequence");
+    return d;
+  }();
+  return decls;
+}
+
+const ParamDecls& RetargetDecls() {
+  static const ParamDecls decls = [] {
+    const RetargetConfig defaults;
+    ParamDecls d;
+    d.String("keypoint_map", "keypoint_maps/g1_smplx.yaml",
+             "keypoint map YAML (robot <- human correspondence, weights, calibration pose), "
+             "relative to the job file; the default is also looked for beside the robot's configs")
+        .Double("contact_max_step_m", defaults.contact_max_step_m, 0.0, 1.0,
+                "human foot contact: largest ankle/foot joint step per frame at 30 fps (m; "
+                "scaled by fps)")
+        .Double("contact_height_band_m", defaults.contact_height_band_m, 0.0, 1.0,
+                "human foot contact: largest distance of the joint from its ground level (m)");
     return d;
   }();
   return decls;
@@ -77,8 +95,8 @@ int TrimConfig::MarginFrames(double fps) const {
 
 namespace {
 
-const std::set<std::string> kTopLevelKeys = {"name",   "corpus", "robot", "human", "plugins",
-                                             "stages", "output", "run",   "trim"};
+const std::set<std::string> kTopLevelKeys = {"name",    "corpus", "robot",  "retarget", "human",
+                                             "plugins", "stages", "output", "run",      "trim"};
 const std::set<std::string> kStageKeys = {"stage", "id", "needs", "params"};
 const std::set<std::string> kHumanKeys = {"body_model"};
 
@@ -257,8 +275,64 @@ std::vector<std::string> ReadPluginList(const std::string& file,
   return out;
 }
 
+namespace {
+
+// The keypoint map a job names: absolute as given; else relative to where it was written (the
+// job's folder, or the working directory for --set); for the default value also the configs
+// folder the robot description lives in. Problems go to `d` with every place tried.
+std::string ResolveKeypointMap(const YAML::Node& node, const Params& p, const JobConfig& job,
+                               Diagnostics* d) {
+  const std::string given = p.GetString("keypoint_map");
+  std::vector<fs::path> tried;
+  if (fs::path(given).is_absolute()) {
+    tried.push_back(given);
+  } else {
+    tried.push_back(PathValue(node, given, job.base_dir));
+    if (!p.IsSet("keypoint_map") && !job.robot.empty()) {
+      tried.push_back(fs::path(job.robot).parent_path().parent_path().parent_path() / given);
+    }
+  }
+  for (const fs::path& candidate : tried) {
+    if (fs::exists(candidate)) return candidate.lexically_normal().string();
+  }
+  std::string list;
+  for (const fs::path& t : tried) list += (list.empty() ? "" : ", ") + t.string();
+  d->Add(node.IsDefined() ? node : YAML::Node(), "retarget.keypoint_map",
+         "keypoint map '" + given + "' not found (tried " + list + ")");
+  return "";
+}
+
+// Every stage's needed products must be made by a stage that runs before it.
+void CheckProducts(const std::vector<StageConfig>& ordered, const StageRegistry& registry,
+                   Diagnostics* d) {
+  std::set<std::string> made;
+  for (size_t i = 0; i < ordered.size(); ++i) {
+    const StageConfig& sc = ordered[i];
+    const StageInfo* info = registry.Find(sc.stage);
+    if (info == nullptr) continue;
+    for (const std::string& need : info->needs_products) {
+      if (made.count(need)) continue;
+      std::string makers;
+      for (const std::string& name : registry.Names()) {
+        const StageInfo* other = registry.Find(name);
+        for (const std::string& p : other->makes_products) {
+          if (p == need) makers += (makers.empty() ? "" : ", ") + name;
+        }
+      }
+      const std::string what = ProductDescription(need);
+      d->Add(sc.line, "stages (" + sc.id + ")",
+             "needs the product '" + need + "'" + (what.empty() ? "" : " (" + what + ")") +
+                 ", which no stage before it makes" +
+                 (makers.empty() ? "" : "; add one of: " + makers + " (and `needs:` it)"));
+    }
+    for (const std::string& p : info->makes_products) made.insert(p);
+  }
+}
+
+}  // namespace
+
 JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
-                        const StageRegistry& registry, const retarget::LossRegistry* losses) {
+                        const StageRegistry& registry, const Extensions* extensions) {
   JobConfig job;
   job.file = fs::absolute(file).lexically_normal().string();
   job.base_dir = fs::path(job.file).parent_path().string();
@@ -370,7 +444,7 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
           sc.needs = {written.back().id};
         }
         sc.params = ResolveParams(info->params, e["params"], label + ".params", &d);
-        if (info->validate) info->validate(sc.params, label + ".params", losses, &d);
+        if (info->validate) info->validate(sc.params, label + ".params", extensions, &d);
         written.push_back(std::move(sc));
       }
     }
@@ -378,8 +452,21 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
   if (d.empty()) {
     try {
       job.stages = OrderStages(written);
+      CheckProducts(job.stages, registry, &d);
     } catch (const Error& e) {
       d.Add(root["stages"], "stages", e.what());
+    }
+  }
+
+  // retarget (read with a robot; without one no stage can use it)
+  {
+    YAML::Node n = root["retarget"];
+    Params p = ResolveParams(RetargetDecls(), n, "retarget", &d);
+    job.retarget.contact_max_step_m = p.GetDouble("contact_max_step_m");
+    job.retarget.contact_height_band_m = p.GetDouble("contact_height_band_m");
+    if (!job.robot.empty() && fs::exists(job.robot)) {
+      job.retarget.keypoint_map =
+          ResolveKeypointMap(n.IsMap() ? n["keypoint_map"] : YAML::Node(), p, job, &d);
     }
   }
 
@@ -419,6 +506,11 @@ nlohmann::json JobConfig::SemanticJson() const {
                  {"ids", corpus.ids},       {"exclude_ids", corpus.exclude_ids},
                  {"limit", corpus.limit}};
   j["robot"] = robot;
+  if (!robot.empty()) {
+    j["retarget"] = {{"keypoint_map", retarget.keypoint_map},
+                     {"contact_max_step_m", retarget.contact_max_step_m},
+                     {"contact_height_band_m", retarget.contact_height_band_m}};
+  }
   j["body_model"] = body_model;
   j["plugins"] = plugins;
   nlohmann::json stages_json = nlohmann::json::array();

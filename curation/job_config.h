@@ -12,6 +12,8 @@
 //   corpus:   {format: beat2, path: <required>, splits: [...], speakers: [...], ids: [globs],
 //              exclude_ids: [globs], limit: 0}
 //   robot: robots/unitree_g1_29dof/robot.yaml
+//   retarget: {keypoint_map: keypoint_maps/g1_smplx.yaml,   # robot <- human correspondence
+//              contact_max_step_m: 0.01, contact_height_band_m: 0.025}  # human foot contacts
 //   human:    {body_model: ""}               # SMPL-X .npz; empty = built-in neutral skeleton
 //   plugins:  [path/to/libmy_plugin.so]
 //   stages:
@@ -60,6 +62,15 @@ struct CorpusConfig {
   int64_t limit = 0;  // 0 = no limit (after selection, in id order)
 };
 
+// The job's `retarget:` section: how the human maps onto the robot, for every stage at once.
+struct RetargetConfig {
+  // Absolute path of the keypoint map. Default: keypoint_maps/g1_smplx.yaml in the job's folder,
+  // else in the configs folder the robot description lives in (<configs>/robots/<r>/robot.yaml).
+  std::string keypoint_map;
+  double contact_max_step_m = 0.01;      // largest foot joint step per frame at 30 fps (m)
+  double contact_height_band_m = 0.025;  // largest distance from the joint's ground level (m)
+};
+
 struct OutputConfig {
   std::string dir;  // absolute; may be overridden by --out
   int64_t shard_max_bytes = 256ll << 20;
@@ -91,6 +102,7 @@ struct JobConfig {
   std::string name;
   CorpusConfig corpus;
   std::string robot;                 // absolute path of robot.yaml, or empty
+  RetargetConfig retarget;           // meaningful when robot is set
   std::string body_model;            // absolute path of an SMPL-X model .npz, or empty
   std::vector<std::string> plugins;  // absolute paths
   std::vector<StageConfig> stages;   // in execution (topological) order
@@ -106,12 +118,12 @@ struct JobConfig {
 };
 
 // Parses `file` with `overrides` ("key.path=value") applied, resolving stages against
-// `registry` (plug-ins must already be loaded: see LoadJobPlugins). `losses` is handed to the
-// stages' validate hooks (refinement losses; null: those hooks use the built-ins). Throws
-// ConfigError.
+// `registry` (plug-ins must already be loaded: OpenJob does both). `extensions` is handed to the
+// stages' validate hooks (null: those hooks use their built-ins). Besides every key and value,
+// it checks that each stage's needed products (StageInfo::needs_products) are made by a stage
+// that runs before it. Throws ConfigError.
 JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
-                        const StageRegistry& registry,
-                        const retarget::LossRegistry* losses = nullptr);
+                        const StageRegistry& registry, const Extensions* extensions = nullptr);
 
 // Reads only the `plugins:` list (with overrides) so they can be loaded before validation.
 std::vector<std::string> ReadPluginList(const std::string& file,
@@ -122,5 +134,6 @@ const ParamDecls& CorpusDecls();
 const ParamDecls& OutputDecls();
 const ParamDecls& RunDecls();
 const ParamDecls& TrimDecls();
+const ParamDecls& RetargetDecls();
 
 }  // namespace ikeer::curation

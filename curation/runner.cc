@@ -16,7 +16,6 @@
 
 #include "curation/core/diagnostics.h"
 #include "curation/core/frame_ranges.h"
-#include "curation/core/plugin.h"
 #include "curation/fault_injection.h"
 #include "curation/job_config.h"
 #include "curation/ledger.h"
@@ -25,11 +24,8 @@
 #include "curation/run_outputs.h"
 #include "curation/sample_encoder.h"
 #include "curation/shard_writer.h"
-#include "io/beat2_corpus.h"
 #include "io/hash.h"
 #include "retarget/robot_description.h"
-#include "retarget/smplx_body_model.h"
-#include "retarget/stages/losses/builtin_losses.h"
 
 namespace ikeer::curation {
 namespace fs = std::filesystem;
@@ -303,33 +299,16 @@ class SequenceProcessor {
 
 }  // namespace
 
-void LoadJobPlugins(const std::string& config_file, const std::vector<std::string>& overrides,
-                    StageRegistry* registry, retarget::LossRegistry* losses) {
-  const std::vector<std::string> plugins = ReadPluginList(config_file, overrides);
-  if (plugins.empty()) return;
-  PluginContext context;
-  context.stages = registry;
-  context.losses = losses;
-  try {
-    LoadPlugins(plugins, "", &context);
-  } catch (const Error& e) {
-    throw ConfigError({{fs::absolute(config_file).string(), 0, "plugins", e.what()}});
-  }
-}
-
-RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
+RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   const auto t_start = std::chrono::steady_clock::now();
-  // The refinement losses: the built-ins plus the plug-ins'; read-only once the job is loaded.
-  auto losses = std::make_shared<retarget::LossRegistry>();
-  retarget::RegisterBuiltinLosses(losses.get());
-  LoadJobPlugins(options.config_file, options.overrides, registry, losses.get());
-  const JobConfig job =
-      LoadJobConfig(options.config_file, options.overrides, *registry, losses.get());
+  const OpenedJob opened =
+      OpenJob(std::move(registries), {options.config_file, options.overrides, options.out_dir});
+  const JobConfig& job = opened.config;
+  const StageRegistry* registry = &opened.stages;
+  const JobResources& resources = opened.resources;
 
   // ---- where and which part ------------------------------------------------------------
-  std::string out = options.out_dir.empty()
-                        ? job.output.dir
-                        : fs::absolute(options.out_dir).lexically_normal().string();
+  const std::string& out = opened.out_dir;
   if (out.empty()) {
     throw ConfigError({{job.file, 0, "output.dir", "no output folder: set output.dir or --out"}});
   }
@@ -342,42 +321,9 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
   const RunLayout layout{out};
   const int task = options.task;
 
-  // ---- shared, read-only resources -------------------------------------------------------
-  JobResources resources;
-  resources.losses = losses;
-  resources.config_dir = job.base_dir;
-  resources.output_dir = out;
-  resources.cache_dir = (fs::path(out) / "cache").string();
-  if (!job.robot.empty()) {
-    try {
-      auto robot =
-          std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
-      resources.robot_hash = retarget::RobotDescriptionHash(*robot);
-      resources.robot = robot;
-    } catch (const Error& e) {
-      throw ConfigError({{job.file, 0, "robot", e.what()}});
-    }
-  }
-  if (!job.body_model.empty()) {
-    try {
-      resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
-          retarget::SmplxBodyModel::Load(job.body_model));
-    } catch (const Error& e) {
-      throw ConfigError({{job.file, 0, "human.body_model", e.what()}});
-    }
-  }
-
-  // ---- the corpus, this task's part of it ------------------------------------------------
-  io::Beat2Corpus corpus;
-  try {
-    corpus = io::Beat2Corpus::Open(job.corpus.path);
-  } catch (const Error& e) {
-    throw ConfigError({{job.file, 0, "corpus.path", e.what()}});
-  }
-  io::CorpusSelection selection{job.corpus.splits, job.corpus.speakers, job.corpus.ids,
-                                job.corpus.exclude_ids, job.corpus.limit};
+  // ---- this task's part of the corpus ----------------------------------------------------
   std::vector<io::SequenceRef> refs;
-  for (io::SequenceRef& r : corpus.Select(selection)) {
+  for (io::SequenceRef& r : opened.SelectSequences()) {
     if (io::ShardOf(r.id, options.num_tasks) == task) refs.push_back(std::move(r));
   }
 
@@ -447,7 +393,7 @@ RunSummary RunJob(const RunOptions& options, StageRegistry* registry) {
     ectx.robot_name = resources.robot->name;
     ectx.joint_names = resources.robot->joint_names;
   }
-  ectx.corpus_root = corpus.root();
+  ectx.corpus_root = opened.corpus->root();
   ectx.write_audio = job.output.write_audio;
   ectx.robot = resources.robot.get();
   ectx.gmr_export = job.output.gmr_export;

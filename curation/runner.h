@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "curation/core/stage_registry.h"
+#include "curation/open_job.h"
 
 namespace ikeer::curation {
 
@@ -52,14 +52,10 @@ struct RunSummary {
   bool merged = false;  // global listings written (single-task runs)
 };
 
-// Runs the job. `registry` holds the stages the caller offers (the ikeer executable registers
-// the built-ins); the job's plug-ins are loaded into it first. Throws ConfigError for
-// configuration problems (before any work is done), Error for others.
-RunSummary RunJob(const RunOptions& options, StageRegistry* registry);
-
-// Loads the `plugins:` of a job file into `registry` and `losses` (may be null: then a plug-in
-// sees PluginContext::losses == null) (also used by `ikeer stages CONFIG`).
-void LoadJobPlugins(const std::string& config_file, const std::vector<std::string>& overrides,
-                    StageRegistry* registry, retarget::LossRegistry* losses = nullptr);
+// Runs the job. `registries` hold what the caller offers (the ikeer executable: the built-ins,
+// curation/stages/builtins.h); the job is opened with them (OpenJob: plug-ins, config, robot,
+// retarget section, corpus). Throws ConfigError for configuration problems (before any work is
+// done), Error for others.
+RunSummary RunJob(const RunOptions& options, JobRegistries registries);
 
 }  // namespace ikeer::curation

@@ -221,9 +221,9 @@ json SourceJson(const Sequence& seq, const EncodeContext& ctx) {
 json ReportHeader(const Sequence& seq, const EncodeContext& ctx, int frames, Decision decision) {
   return {{"id", seq.ref.id},
           {"split", seq.ref.split},
-          {"speaker", seq.ref.speaker},
-          {"speaker_id", seq.ref.speaker_id},
-          {"emotion", seq.ref.emotion},
+          {"speaker", seq.ref.Tag("speaker")},
+          {"speaker_id", seq.ref.TagInt("speaker_id")},
+          {"emotion", seq.ref.Tag("emotion")},
           {"source", SourceJson(seq, ctx)},
           {"frames", frames},
           {"fps", seq.fps()},
@@ -277,9 +277,9 @@ json EncodeKeptPiece(const Sequence& seq, const EncodeContext& ctx, const Piece&
                {"sample_rate", seq.audio.sample_rate},
                {"has_audio", seq.has_audio},
                {"split", seq.ref.split},
-               {"speaker", seq.ref.speaker},
-               {"speaker_id", seq.ref.speaker_id},
-               {"emotion", seq.ref.emotion},
+               {"speaker", seq.ref.Tag("speaker")},
+               {"speaker_id", seq.ref.TagInt("speaker_id")},
+               {"emotion", seq.ref.Tag("emotion")},
                {"source", SourceJson(seq, ctx)},
                {"robot", {{"name", ctx.robot_name}, {"hash", ctx.robot_hash}}},
                {"config_hash", ctx.config_hash},
@@ -394,7 +394,7 @@ EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
   }
   out.row = {{"id", seq.ref.id},
              {"split", seq.ref.split},
-             {"speaker", seq.ref.speaker},
+             {"speaker", seq.ref.Tag("speaker")},
              {"frames", seq.frames()},
              {"duration_s", seq.frames() / seq.fps()},
              {"samples", samples},
@@ -464,7 +464,7 @@ EncodedSequence EncodeProcessed(const ProcessedSequence& processed, const Encode
       json row = {{"id", id},
                   {"key", base},
                   {"split", piece.ref.split},
-                  {"speaker", piece.ref.speaker},
+                  {"speaker", piece.ref.Tag("speaker")},
                   {"frames", piece.frames()},
                   {"duration_s", piece.frames() / fps},
                   {"frame_offset", piece.frame_offset},
@@ -515,7 +515,7 @@ EncodedSequence EncodeProcessed(const ProcessedSequence& processed, const Encode
 
   if (kept > 0) {
     out.decision = Decision::kKeep;
-    out.row = {{"id", id},       {"split", first.ref.split}, {"speaker", first.ref.speaker},
+    out.row = {{"id", id},       {"split", first.ref.split}, {"speaker", first.ref.Tag("speaker")},
                {"frames", T},    {"duration_s", T / fps},    {"pieces", piece_rows},
                {"trim", summary}};
   } else {

@@ -1,5 +1,7 @@
 #include "filters/human_plausibility_stage.h"
 
+#include "curation/core/products.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -473,7 +475,7 @@ class HumanPlausibilityStage : public curation::Stage {
 
 // Job validation: the scene file must load (relative paths resolve against the job file's
 // folder, the file the diagnostics are collected for, like JobResources::config_dir).
-void Validate(const Params& p, const std::string& where, const retarget::LossRegistry*,
+void Validate(const Params& p, const std::string& where, const curation::Extensions*,
               curation::Diagnostics* d) {
   const std::string& given = p.GetString("scene");
   if (given.empty()) return;
@@ -532,6 +534,7 @@ curation::StageInfo HumanPlausibilityStageInfo() {
       },
       {"load"}};
   info.validate = Validate;
+  info.needs_products = {curation::kProductMotion};
   return info;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "curation/core/frame_ranges.h"
+#include "curation/core/products.h"
 #include "filters/balance.h"
 #include "filters/collision_model.h"
 #include "filters/reachability_map.h"
@@ -20,10 +21,10 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
-#include "retarget/stages/keypoint_map_path.h"
 
 namespace ikeer::filters {
 namespace {
@@ -74,8 +75,11 @@ class RobotAttributesStage : public curation::Stage {
     }
     collision_ = std::make_unique<CollisionModel>(
         CollisionModel::Load(robot_->collision_path, robot_->model));
-    map_ = std::make_unique<retarget::KeypointMap>(
-        retarget::KeypointMap::Load(retarget::ResolveKeypointMapPath(p, r, kStageName), *robot_));
+    if (r.retarget == nullptr) {
+      throw Error(std::string(kStageName) + ": the job has no retarget set-up");
+    }
+    setup_ = r.retarget;
+    map_ = &setup_->map;
     for (const char* name : retarget::kPhumaMpjpeKeypoints)
       mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
     for (const retarget::FootDescription& foot : robot_->feet) {
@@ -104,11 +108,12 @@ class RobotAttributesStage : public curation::Stage {
   }
 
   StageResult Process(Sequence& seq) override {
-    if (!seq.human) return StageResult::Fail("no_human", "robot_attributes needs human_fk");
+    if (!seq.retarget) {
+      return StageResult::Fail("no_targets", "robot_attributes needs the retarget inputs");
+    }
     if (seq.robot.empty()) {
       return StageResult::Fail("no_robot", "robot_attributes needs a retargeting stage first");
     }
-    const retarget::HumanKeypoints& human = *seq.human;
     const retarget::RobotTrajectory& traj = seq.robot;
     const retarget::RobotModel& model = robot_->model;
     const int T = traj.frames();
@@ -122,11 +127,8 @@ class RobotAttributesStage : public curation::Stage {
                                    " rows, R_WR " + std::to_string(traj.R_WR.size()));
     }
 
-    // The targets exactly as the retargeting stages build them.
-    const retarget::HumanScaling scaling = retarget::ComputeHumanScaling(*map_, human.skeleton());
-    const retarget::FootContacts contacts = retarget::DetectFootContacts(human);
-    const retarget::RetargetTargets targets =
-        retarget::ComputeRetargetTargets(*map_, scaling, human, contacts);
+    // The targets the trajectory was solved for (a trimmed piece's are the whole sequence's).
+    const retarget::RetargetTargets& targets = seq.retarget->targets;
     if (targets.frames() != T) {
       return StageResult::Fail("frame_mismatch", "the human has " +
                                                      std::to_string(targets.frames()) +
@@ -356,7 +358,8 @@ class RobotAttributesStage : public curation::Stage {
   const double max_skating_, skating_height_;
   const double contact_height_, balance_margin_, balance_min_s_;
   std::unique_ptr<CollisionModel> collision_;
-  std::unique_ptr<retarget::KeypointMap> map_;
+  std::shared_ptr<const retarget::RetargetSetup> setup_;
+  const retarget::KeypointMap* map_ = nullptr;  // setup_->map
   std::shared_ptr<const ReachabilityMaps> reach_;
   std::vector<std::string> reach_names_;
   std::vector<int> reach_keypoints_, mpjpe_keypoints_, foot_points_;
@@ -368,8 +371,7 @@ class RobotAttributesStage : public curation::Stage {
 curation::StageInfo RobotAttributesStageInfo() {
   const ReachabilityOptions reach;
   curation::ParamDecls d;
-  d.String("keypoint_map", retarget::kDefaultKeypointMap,
-           "keypoint map YAML (targets for reach and G_MPJPE), relative to the job's config folder")
+  d.Moved("keypoint_map", "moved to the job's `retarget.keypoint_map`")
       .Double("joint_limit_tolerance_rad", 0.01, 0.0, 3.2,
               "allowed overshoot of the URDF position limits (rad); ProtoMotions and PHUMA count "
               "any violation, this absorbs the refinement's soft-penalty overshoot")
@@ -412,14 +414,16 @@ curation::StageInfo RobotAttributesStageInfo() {
               "balance (KungfuBot: CoM-CoP distance 0.1 m)")
       .Double("balance_min_s", 2.0, 0.0, 3600.0,
               "drop when off balance this long in a row (KungfuBot: 100 frames at 50 fps)");
-  return {kStageName,
-          "drop retargeted motion the robot cannot execute (limits, speed, self-collision, "
-          "reach, pose error, skating, balance)",
-          std::move(d),
-          [](const Params& p, const curation::JobResources& r) {
-            return std::make_unique<RobotAttributesStage>(p, r);
-          },
-          {"ik_init"}};
+  curation::StageInfo info{kStageName,
+                           "drop retargeted motion the robot cannot execute (limits, speed, "
+                           "self-collision, reach, pose error, skating, balance)",
+                           std::move(d),
+                           [](const Params& p, const curation::JobResources& r) {
+                             return std::make_unique<RobotAttributesStage>(p, r);
+                           },
+                           {"ik_init"}};
+  info.needs_products = {curation::kProductRetarget, curation::kProductTrajectory};
+  return info;
 }
 
 }  // namespace ikeer::filters

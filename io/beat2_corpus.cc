@@ -1,7 +1,5 @@
 #include "io/beat2_corpus.h"
 
-#include <fnmatch.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -49,13 +47,6 @@ std::string Trim(std::string s) {
   return s.substr(i);
 }
 
-bool MatchesAny(const std::vector<std::string>& globs, const std::string& id) {
-  for (const std::string& g : globs) {
-    if (::fnmatch(g.c_str(), id.c_str(), 0) == 0) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 std::string Beat2Emotion(int kind, int start_index) {
@@ -83,12 +74,12 @@ bool ParseBeat2Id(const std::string& id, SequenceRef* ref) {
   }
   std::string name = parts[1];
   for (size_t i = 2; i + 3 < n; ++i) name += "_" + parts[i];
-  ref->speaker_id = speaker;
-  ref->speaker = name;
-  ref->kind = kind;
-  ref->index_start = start;
-  ref->index_end = end;
-  ref->emotion = Beat2Emotion(kind, start);
+  ref->tags["speaker_id"] = std::to_string(speaker);
+  ref->tags["speaker"] = name;
+  ref->tags["kind"] = std::to_string(kind);
+  ref->tags["index_start"] = std::to_string(start);
+  ref->tags["index_end"] = std::to_string(end);
+  ref->tags["emotion"] = Beat2Emotion(kind, start);
   return true;
 }
 
@@ -125,7 +116,7 @@ Beat2Corpus Beat2Corpus::Open(const std::string& root_in) {
     if (!entry.is_regular_file() || entry.path().extension() != ".npz") continue;
     SequenceRef ref;
     ref.id = entry.path().stem().string();
-    ParseBeat2Id(ref.id, &ref);  // ids outside the pattern keep empty speaker fields
+    ParseBeat2Id(ref.id, &ref);  // ids outside the pattern have no tags
     auto it = split_of.find(ref.id);
     ref.split = it == split_of.end() ? "unknown" : it->second;
     ref.motion_path = entry.path().string();
@@ -141,24 +132,11 @@ Beat2Corpus Beat2Corpus::Open(const std::string& root_in) {
   return corpus;
 }
 
-std::vector<SequenceRef> Beat2Corpus::Select(const CorpusSelection& s) const {
-  std::vector<SequenceRef> out;
-  for (const SequenceRef& ref : sequences_) {
-    if (!s.splits.empty() &&
-        std::find(s.splits.begin(), s.splits.end(), ref.split) == s.splits.end()) {
-      continue;
-    }
-    if (!s.speakers.empty()) {
-      bool hit = false;
-      for (const std::string& sp : s.speakers) {
-        hit = hit || sp == ref.speaker || sp == std::to_string(ref.speaker_id);
-      }
-      if (!hit) continue;
-    }
-    if (!s.ids.empty() && !MatchesAny(s.ids, ref.id)) continue;
-    if (MatchesAny(s.exclude_ids, ref.id)) continue;
-    out.push_back(ref);
-    if (s.limit > 0 && static_cast<int64_t>(out.size()) >= s.limit) break;
+std::vector<std::string> Beat2Corpus::ListingProblems() const {
+  std::vector<std::string> out;
+  for (const std::string& id : missing_motion_) {
+    out.push_back(root_ + "/train_test_split.csv lists '" + id + "' but smplxflame_30/" + id +
+                  ".npz does not exist");
   }
   return out;
 }

@@ -9,43 +9,35 @@
 #include <vector>
 
 #include "io/audio.h"
+#include "io/corpus.h"
 #include "io/error.h"
 #include "io/sequence_ref.h"
 #include "io/smplx_motion.h"
 
 namespace ikeer::io {
 
-// Which sequences a job takes. Empty lists mean "all".
-struct CorpusSelection {
-  std::vector<std::string> splits;       // train / val / test / additional / unknown
-  std::vector<std::string> speakers;     // speaker ids ("2") or names ("scott")
-  std::vector<std::string> ids;          // fnmatch globs on ids, any may match
-  std::vector<std::string> exclude_ids;  // fnmatch globs on ids, none may match
-  int64_t limit = 0;                     // at most this many (after the rest), 0 = no limit
-};
-
-// The motion file exists and parses, but its arrays disagree with each other or with BEAT2's
-// layout (e.g. poses with 1906 frames, trans with 1900): the sequence is malformed, not the run.
-class MotionShapeError : public Error {
- public:
-  using Error::Error;
-};
-
-// Fills id-derived fields of a ref (speaker, kind, start/end, emotion) from a BEAT2 id
-// `{speakerId}_{name}_{type}_{start}_{end}`; false if the id does not follow that pattern.
+// Fills the id-derived tags of a ref (speaker, speaker_id, kind, index_start, index_end,
+// emotion) from a BEAT2 id `{speakerId}_{name}_{type}_{start}_{end}`; false if the id does not
+// follow that pattern.
 bool ParseBeat2Id(const std::string& id, SequenceRef* ref);
 // Emotion of an English speech index (1–64 neutral, 65–72 happiness, ... beat2.md).
 std::string Beat2Emotion(int kind, int start_index);
 
-class Beat2Corpus {
+class Beat2Corpus : public Corpus {
  public:
+  Beat2Corpus() = default;
   // Lists `root/smplxflame_30/*.npz` (sorted by id) and reads `root/train_test_split.csv`
   // (ids missing from it get split "unknown"). Error if `root` or `smplxflame_30/` is missing.
   static Beat2Corpus Open(const std::string& root);
 
-  const std::string& root() const { return root_; }
-  const std::vector<SequenceRef>& sequences() const { return sequences_; }
-  std::vector<SequenceRef> Select(const CorpusSelection& selection) const;
+  std::string format() const override { return "beat2"; }
+  const std::string& root() const override { return root_; }
+  const std::vector<SequenceRef>& sequences() const override { return sequences_; }
+  std::vector<std::string> ListingProblems() const override;
+  SmplxMotion LoadMotion(const SequenceRef& ref) const override {
+    return LoadMotion(ref.motion_path);
+  }
+  Audio LoadAudio(const SequenceRef& ref) const override { return LoadAudio(ref.audio_path); }
   // Ids listed in the split file that have no motion file (reported, never silently ignored).
   const std::vector<std::string>& missing_motion_ids() const { return missing_motion_; }
 

@@ -102,6 +102,7 @@ struct Keypoint {
 
 class KeypointMap {
  public:
+  KeypointMap() = default;  // an empty map (no keypoints); Load() makes real ones
   // Reads `yaml_path` and resolves it against `robot` (the map copies what it needs; `robot`
   // need not outlive it). Throws Error naming the file and the key, link, point or joint.
   static KeypointMap Load(const std::filesystem::path& yaml_path, const RobotDescription& robot);
@@ -126,8 +127,6 @@ class KeypointMap {
   std::vector<KeypointWeights> Weights(const std::string& stage) const;
 
  private:
-  KeypointMap() = default;
-
   std::filesystem::path path_;
   std::string robot_name_;
   std::vector<std::string> stages_;

@@ -1,12 +1,19 @@
-// Read-only, job-wide resources that stages share: the robot, the human body model, where the
-// job lives. Built once by the engine before any sequence is processed; outlives every stage.
+// Read-only, job-wide resources that stages share: the robot, the human body model, the
+// corpus, the job's retarget section, the extension points, where the job lives. Built once by
+// OpenJob (curation/open_job.h) before any sequence is processed; outlives every stage.
 #pragma once
 
 #include <memory>
 #include <string>
 
+#include "curation/core/extensions.h"
+
+namespace ikeer::io {
+class Corpus;
+}  // namespace ikeer::io
+
 namespace ikeer::retarget {
-class LossRegistry;
+struct RetargetSetup;
 struct RobotDescription;
 class SmplxBodyModel;
 }  // namespace ikeer::retarget
@@ -19,9 +26,15 @@ struct JobResources {
   std::string robot_hash;  // SHA-256 of the robot description files
   // The user's SMPL-X body model, or null for the built-in neutral skeleton.
   std::shared_ptr<const retarget::SmplxBodyModel> body_model;
-  // The refinement losses the job may use (built-ins and plug-ins'); null in jobs run
-  // without the engine (stages then fall back to the built-ins).
-  std::shared_ptr<const retarget::LossRegistry> losses;
+  // The job's `retarget:` section (keypoint map, contact rule), loaded once; null when the job
+  // has no robot. Every stage that retargets or measures against targets reads this one.
+  std::shared_ptr<const retarget::RetargetSetup> retarget;
+  // The corpus the job reads (the `load` stage decodes sequences through it); null in unit
+  // tests that hand records to stages directly.
+  std::shared_ptr<const io::Corpus> corpus;
+  // Components' extension points (e.g. ikeer_refine's losses, built-ins and plug-ins'). Null
+  // in tests that build stages without a job (stages then fall back to their built-ins).
+  std::shared_ptr<const Extensions> extensions;
   std::string config_dir;  // folder of the job file (relative paths in it resolve here)
   std::string output_dir;  // the run's output folder
   std::string cache_dir;   // persistent caches (e.g. reachability maps), shared across runs

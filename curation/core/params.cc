@@ -385,6 +385,16 @@ std::optional<ParamValue> ConvertValue(const ParamSpec& spec, const YAML::Node& 
 
 }  // namespace
 
+ParamDecls& ParamDecls::Moved(std::string name, std::string where_now) {
+  moved_[std::move(name)] = std::move(where_now);
+  return *this;
+}
+
+const std::string* ParamDecls::MovedTo(const std::string& name) const {
+  auto it = moved_.find(name);
+  return it == moved_.end() ? nullptr : &it->second;
+}
+
 Params DefaultParams(const ParamDecls& decls) {
   Params p;
   for (const ParamSpec& s : decls.specs()) p.Set(s.name, s.default_value, false);
@@ -403,6 +413,10 @@ Params ResolveParams(const ParamDecls& decls, const YAML::Node& node, const std:
     const std::string name = kv.first.Scalar();
     const std::string key = where.empty() ? name : where + "." + name;
     const ParamSpec* spec = decls.Find(name);
+    if (const std::string* now = decls.MovedTo(name); spec == nullptr && now != nullptr) {
+      diagnostics->Add(kv.first, key, "no longer a parameter here: " + *now);
+      continue;
+    }
     if (spec == nullptr) {
       std::string known;
       for (const ParamSpec& s : decls.specs()) known += (known.empty() ? "" : ", ") + s.name;

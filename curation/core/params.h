@@ -76,12 +76,19 @@ class ParamDecls {
   // Only the shape (a list of mappings) is checked here; the component checks the contents.
   ParamDecls& MapList(std::string name, const std::string& def_yaml, std::string doc);
 
+  // A key this component no longer takes: a config that still sets it gets `where_now` in its
+  // error (e.g. "moved to the job's `retarget.keypoint_map`"), not a bare "unknown parameter".
+  ParamDecls& Moved(std::string name, std::string where_now);
+
   const std::vector<ParamSpec>& specs() const { return specs_; }
   const ParamSpec* Find(const std::string& name) const;
+  // What Moved() said of `name`, or null.
+  const std::string* MovedTo(const std::string& name) const;
 
  private:
   ParamDecls& Add(ParamSpec spec);
   std::vector<ParamSpec> specs_;
+  std::map<std::string, std::string> moved_;
 };
 
 // Resolved values of one component: every declared key present (defaults filled in).

@@ -11,7 +11,9 @@
 //   extern "C" int ikeer_plugin_register(ikeer::curation::PluginContext* ctx) {
 //     if (ctx->abi_version != IKEER_PLUGIN_ABI_VERSION) return 1;   // built for another ikeer
 //     ctx->stages->Register({"my_stage", "what it does", decls, factory});
-//     if (ctx->losses) ctx->losses->Register(...);                  // see retarget/losses/
+//     // ikeer_refine's losses (retarget/stages/losses/loss.h), where the job has them:
+//     if (auto* losses = ctx->extensions->Find<ikeer::retarget::LossRegistry>("losses"))
+//       losses->Register(...);
 //     return 0;
 //   }
 //
@@ -23,21 +25,18 @@
 #include <string>
 #include <vector>
 
+#include "curation/core/extensions.h"
 #include "curation/core/stage_registry.h"
 
 // Bumped whenever PluginContext or the interfaces it reaches change incompatibly.
-#define IKEER_PLUGIN_ABI_VERSION 2
-
-namespace ikeer::retarget {
-class LossRegistry;
-}
+#define IKEER_PLUGIN_ABI_VERSION 3
 
 namespace ikeer::curation {
 
 struct PluginContext {
   int abi_version = IKEER_PLUGIN_ABI_VERSION;
   StageRegistry* stages = nullptr;
-  retarget::LossRegistry* losses = nullptr;  // null where the job has no refinement
+  Extensions* extensions = nullptr;  // the job's extension points (never null from the engine)
 };
 
 // Name of the function a plug-in must export.

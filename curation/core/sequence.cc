@@ -96,6 +96,10 @@ Sequence SliceSequence(const Sequence& seq, const FrameRange& range) {
     }
   }
 
+  if (seq.retarget) {
+    CheckRows(seq.retarget->targets.frames(), T, "retarget targets", seq);
+    out.retarget = retarget::SliceRetargetInputs(*seq.retarget, b, b + n);
+  }
   const retarget::RobotTrajectory& r = seq.robot;
   out.robot.fps = r.fps;
   if (CheckRows(r.q.rows(), T, "robot.q", seq)) out.robot.q = r.q.middleRows(b, n);

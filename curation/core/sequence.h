@@ -24,6 +24,7 @@
 #include "io/sequence_ref.h"
 #include "io/smplx_motion.h"
 #include "retarget/human_fk.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/robot_trajectory.h"
 
 namespace ikeer::curation {
@@ -72,6 +73,11 @@ struct Sequence {
   // --- filled by `human_fk` ---
   std::optional<retarget::HumanKeypoints> human;
 
+  // --- filled by `retarget_targets` (from `human` and the job's retarget section) ---
+  // Foot contacts, human -> robot scaling and the per-frame targets: made once per sequence
+  // and read by every stage that retargets or measures against the targets.
+  std::optional<retarget::RetargetInputs> retarget;
+
   // --- filled by the retargeting stages ---
   retarget::RobotTrajectory robot;
 
@@ -88,8 +94,10 @@ struct Sequence {
 
 // The frames [range.begin, range.end) of `seq` as a record of their own, frames starting at 0
 // and frame_offset = seq.frame_offset + range.begin. Every per-frame member is sliced: the
-// motion's poses and trans, log_mel rows, audio_energy, the human keypoints, the robot
-// trajectory (p_WR, R_WR, q, contacts); keep_ranges are intersected with the range and
+// motion's poses and trans, log_mel rows, audio_energy, the human keypoints, the retarget inputs
+// (contacts and targets sliced; the scaling and the whole sequence's ground kept, so a piece is
+// judged against the targets its trajectory was solved for), the robot trajectory (p_WR, R_WR,
+// q, contacts); keep_ranges are intersected with the range and
 // shifted (a piece that none of them touches gets the single empty range {0, 0}: nothing to
 // keep, since an empty list would mean the whole piece). The audio is cut at the source's
 // frame-to-sample alignment, samples [round(f0·rate/fps), round(f1·rate/fps)) with f0, f1 the range

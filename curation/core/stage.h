@@ -40,10 +40,6 @@
 #include "curation/core/params.h"
 #include "curation/core/sequence.h"
 
-namespace ikeer::retarget {
-class LossRegistry;
-}
-
 namespace ikeer::curation {
 
 struct StageResult {
@@ -93,10 +89,15 @@ struct StageInfo {
   // entries of a list-of-mappings parameter). Called by the job-config loader right after the
   // parameters are resolved, before any work starts; problems go to `diagnostics` with their
   // key path (and line when known).
-  // `losses`: the job's loss registry (built-ins and plug-ins; may be null in unit tests).
-  std::function<void(const Params& params, const std::string& where,
-                     const retarget::LossRegistry* losses, Diagnostics* diagnostics)>
+  // `extensions`: the job's extension points (e.g. the loss registry; null in unit tests).
+  std::function<void(const Params& params, const std::string& where, const Extensions* extensions,
+                     Diagnostics* diagnostics)>
       validate = {};
+  // The per-sequence products (Sequence record members, see products.h) the stage reads and
+  // the ones it writes. The job loader refuses, before any work, a job in which a stage needs
+  // a product that no stage before it makes.
+  std::vector<std::string> needs_products = {};
+  std::vector<std::string> makes_products = {};
 };
 
 }  // namespace ikeer::curation

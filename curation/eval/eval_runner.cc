@@ -10,11 +10,10 @@
 #include "curation/eval/eval_outputs.h"
 #include "curation/html_report.h"
 #include "curation/job_config.h"
+#include "curation/open_job.h"
 #include "curation/run_layout.h"
-#include "io/beat2_corpus.h"
+#include "curation/runner.h"
 #include "retarget/robot_description.h"
-#include "retarget/smplx_body_model.h"
-#include "retarget/stages/losses/builtin_losses.h"
 
 namespace ikeer::curation {
 namespace fs = std::filesystem;
@@ -29,7 +28,8 @@ struct PreparedVariant {
   EvalVariantConfig config;
   JobConfig job;
   std::shared_ptr<const retarget::RobotDescription> robot;
-  std::string metrics_stage;  // id of its (last) retarget_metrics stage
+  std::shared_ptr<const OpenedJob> opened;  // its robot, retarget section, corpus, stages
+  std::string metrics_stage;                // id of its (last) retarget_metrics stage
   fs::path run_dir;
 };
 
@@ -104,7 +104,8 @@ HumanLoader MakeHumanLoader(const JobConfig& job, const StageRegistry& registry,
 
 }  // namespace
 
-EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry, std::ostream* log) {
+EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registries,
+                    std::ostream* log) {
   const EvalConfig config = LoadEvalConfig(options.config_file);
   Diagnostics d(config.file);
   std::vector<Diagnostic> job_problems;  // from the variants' own files
@@ -114,24 +115,16 @@ EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry, s
                               ? config.out_dir
                               : fs::absolute(options.out_dir).lexically_normal().string();
   if (out.empty()) d.Add(0, "output.dir", "no output folder: set output.dir or --out");
-  try {
-    io::Beat2Corpus::Open(config.corpus.path);
-  } catch (const Error& e) {
-    d.Add(0, "corpus.path", e.what());
-  }
   const std::vector<std::string> overrides = CorpusOverrides(config.corpus);
   std::vector<PreparedVariant> variants;
-  StageRegistry first_registry;  // the first variant's stages (plug-ins included)
   for (size_t i = 0; i < config.variants.size(); ++i) {
     PreparedVariant v;
     v.config = config.variants[i];
     v.run_dir = fs::path(out) / "variants" / v.config.label;
-    StageRegistry stages = registry;
-    auto losses = std::make_shared<retarget::LossRegistry>();
-    retarget::RegisterBuiltinLosses(losses.get());
     try {
-      LoadJobPlugins(v.config.job_file, overrides, &stages, losses.get());
-      v.job = LoadJobConfig(v.config.job_file, overrides, stages, losses.get());
+      v.opened = std::make_shared<OpenedJob>(
+          OpenJob(registries(), {v.config.job_file, overrides, v.run_dir.string()}));
+      v.job = v.opened->config;
     } catch (const ConfigError& e) {
       job_problems.insert(job_problems.end(), e.diagnostics().begin(), e.diagnostics().end());
       continue;
@@ -143,35 +136,19 @@ EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry, s
       d.Add(v.config.line, Where(i),
             what + " has no retarget_metrics stage (the table is made of its metrics)");
     }
-    if (v.job.robot.empty()) {
-      d.Add(v.config.line, Where(i), what + " has no robot");
-    } else {
-      try {
-        v.robot = std::make_shared<retarget::RobotDescription>(
-            retarget::LoadRobotDescription(v.job.robot));
-      } catch (const Error& e) {
-        d.Add(v.config.line, Where(i), what + ": robot: " + e.what());
-      }
-    }
+    if (v.job.robot.empty()) d.Add(v.config.line, Where(i), what + " has no robot");
+    v.robot = v.opened->resources.robot;
     if (!out.empty() && !options.restart) {
       const std::string conflict = ResumeConflict(v.run_dir, v.job);
       if (!conflict.empty()) d.Add(v.config.line, Where(i), conflict);
     }
-    if (variants.empty()) first_registry = stages;
     variants.push_back(std::move(v));
   }
-  JobResources human_resources;
   HumanLoader load_human;
   if (job_problems.empty() && d.empty()) {
-    const JobConfig& job = variants.front().job;
-    human_resources.robot = variants.front().robot;
-    human_resources.config_dir = job.base_dir;
+    const OpenedJob& first = *variants.front().opened;  // the human side: the first variant's
     try {
-      if (!job.body_model.empty()) {
-        human_resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
-            retarget::SmplxBodyModel::Load(job.body_model));
-      }
-      load_human = MakeHumanLoader(job, first_registry, human_resources);
+      load_human = MakeHumanLoader(first.config, first.stages, first.resources);
     } catch (const Error& e) {
       d.Add(variants.front().config.line, Where(0), e.what());
     }
@@ -189,6 +166,7 @@ EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry, s
   const int threads = options.threads >= 0 ? options.threads : static_cast<int>(config.threads);
   EvalTableInputs inputs;
   inputs.corpus_root = config.corpus.path;
+  inputs.corpus = variants.front().opened->corpus;
   inputs.load_human = load_human;
   inputs.align_mode = config.align_mode;
   std::vector<std::pair<double, std::string>> speeds;
@@ -200,8 +178,7 @@ EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry, s
     run.threads = threads;
     run.progress = options.progress;
     run.restart = options.restart;
-    StageRegistry stages = registry;  // RunJob loads the job's plug-ins into it
-    const RunSummary s = RunJob(run, &stages);
+    const RunSummary s = RunJob(run, registries());
     if (s.pending > 0 || !s.merged) {
       throw Error("eval: the run of variant " + v.config.label + " in " + s.out_dir +
                   " did not finish (" + std::to_string(s.pending) + " pending)");

@@ -48,10 +48,11 @@ struct EvalSummary {
   std::string json_path, markdown_path, report_path;
 };
 
-// Runs the evaluation. `registry` holds the stages offered (the built-ins); each variant's
-// plug-ins are loaded into a copy of it. `log` (may be null) gets one line per step. Throws
-// ConfigError for configuration problems (before any run), Error for others.
-EvalSummary RunEval(const EvalOptions& options, const StageRegistry& registry,
+// Runs the evaluation. Each variant's job is opened (OpenJob) with registries of its own from
+// `registries` (the built-ins), into which its plug-ins are loaded. `log` (may be null) gets one
+// line per step. Throws ConfigError for configuration problems (before any run), Error for
+// others.
+EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registries,
                     std::ostream* log = nullptr);
 
 }  // namespace ikeer::curation

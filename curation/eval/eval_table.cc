@@ -10,7 +10,7 @@
 #include <unordered_map>
 
 #include "curation/run_layout.h"
-#include "io/beat2_corpus.h"
+#include "io/corpus.h"
 #include "io/error.h"
 #include "io/npy.h"
 #include "io/onsets.h"
@@ -359,8 +359,8 @@ EvalTable ComputeEvalTable(const EvalTableInputs& in) {
 
   // ---- the human side, and every sample's onsets -----------------------------------------
   std::map<std::string, io::SequenceRef> refs;
-  const io::Beat2Corpus corpus = io::Beat2Corpus::Open(in.corpus_root);
-  for (const io::SequenceRef& r : corpus.sequences()) {
+  Check(in.corpus != nullptr, "eval: no corpus to read the human source from");
+  for (const io::SequenceRef& r : in.corpus->sequences()) {
     refs.emplace(r.id, r);
   }
   std::vector<int> human_upper(retarget::kUpperBodyJoints.begin(),

@@ -52,6 +52,7 @@
 #include <vector>
 
 #include "curation/core/sequence.h"
+#include "io/corpus.h"
 #include "io/sequence_ref.h"
 #include "retarget/metrics/align_bc.h"
 
@@ -81,8 +82,9 @@ struct EvalVariantRun {
 using HumanLoader = std::function<Sequence(const io::SequenceRef& ref)>;
 
 struct EvalTableInputs {
-  std::vector<EvalVariantRun> variants;  // at least one
-  std::string corpus_root;               // the corpus the variants ran on
+  std::vector<EvalVariantRun> variants;      // at least one
+  std::string corpus_root;                   // the corpus the variants ran on
+  std::shared_ptr<const io::Corpus> corpus;  // the same, opened (its sequences by id)
   HumanLoader load_human;
   retarget::BeatMode align_mode = retarget::BeatMode::kPaper;
 };

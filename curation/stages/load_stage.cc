@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "curation/core/products.h"
 #include "io/audio_features.h"
 #include "io/beat2_corpus.h"
 #include "io/hash.h"
@@ -10,10 +11,17 @@
 namespace ikeer::curation {
 namespace {
 
+// The corpus records are decoded through: the job's, or (stages built without a job, in unit
+// tests) a BEAT2 reader of the paths in the refs.
+const io::Corpus& CorpusOf(const JobResources& r) {
+  static const io::Beat2Corpus fallback;
+  return r.corpus ? *r.corpus : fallback;
+}
+
 class LoadStage : public Stage {
  public:
-  explicit LoadStage(const Params& p)
-      : drop_missing_audio_(p.GetString("missing_audio") == "drop") {
+  LoadStage(const Params& p, const JobResources& r)
+      : corpus_(CorpusOf(r)), drop_missing_audio_(p.GetString("missing_audio") == "drop") {
     mel_.n_fft = static_cast<int>(p.GetInt("n_fft"));
     mel_.win_length = mel_.n_fft;
     mel_.n_mels = 80;
@@ -25,7 +33,7 @@ class LoadStage : public Stage {
     Metrics m;
     try {
       seq.source_hash = io::Sha256FileHex(seq.ref.motion_path);
-      seq.motion = io::Beat2Corpus::LoadMotion(seq.ref.motion_path);
+      seq.motion = corpus_.LoadMotion(seq.ref);
     } catch (const io::MotionShapeError& e) {
       return StageResult::Drop("shape_mismatch", e.what());
     } catch (const Error& e) {
@@ -39,11 +47,13 @@ class LoadStage : public Stage {
 
     io::Audio audio;
     std::string audio_problem;
-    if (!std::filesystem::exists(seq.ref.audio_path)) {
+    if (seq.ref.audio_path.empty()) {
+      audio_problem = seq.ref.id + ": the sequence has no audio file";
+    } else if (!std::filesystem::exists(seq.ref.audio_path)) {
       audio_problem = seq.ref.audio_path + ": audio file not found";
     } else {
       try {
-        audio = io::Beat2Corpus::LoadAudio(seq.ref.audio_path);
+        audio = corpus_.LoadAudio(seq.ref);
       } catch (const Error& e) {
         audio_problem = e.what();
       }
@@ -68,6 +78,7 @@ class LoadStage : public Stage {
   }
 
  private:
+  const io::Corpus& corpus_;
   const bool drop_missing_audio_;
   io::MelParams mel_;
 };
@@ -82,10 +93,12 @@ StageInfo LoadStageInfo() {
       .Int("n_fft", 1024, 64, 16384, "STFT size of the log-mel features (samples at 16 kHz)")
       .Double("fmin", 0.0, 0.0, 8000.0, "lowest mel band edge (Hz)")
       .Double("fmax", 8000.0, 100.0, 8000.0, "highest mel band edge (Hz)");
-  return {"load",
-          "decode motion (.npz) and audio (.wav), align them by time, compute log-mel and E_a",
-          std::move(d),
-          [](const Params& p, const JobResources&) { return std::make_unique<LoadStage>(p); }};
+  StageInfo info{
+      "load", "decode motion (.npz) and audio (.wav), align them by time, compute log-mel and E_a",
+      std::move(d),
+      [](const Params& p, const JobResources& r) { return std::make_unique<LoadStage>(p, r); }};
+  info.makes_products = {kProductMotion, kProductAudio};
+  return info;
 }
 
 }  // namespace ikeer::curation

@@ -1,5 +1,7 @@
 #include "retarget/stages/human_fk_stage.h"
 
+#include "curation/core/products.h"
+
 #include "retarget/human_fk.h"
 #include "retarget/smplx_body_model.h"
 
@@ -37,13 +39,16 @@ curation::StageInfo HumanFkStageInfo() {
   curation::ParamDecls d;
   d.Bool("hands", false, "also compute the 30 finger joints (25-54)")
       .Bool("face", false, "also compute jaw and eyes (22-24)");
-  return {"human_fk",
-          "SMPL-X forward kinematics to global joints in the robot's Z-up frame",
-          std::move(d),
-          [](const Params& p, const curation::JobResources& r) {
-            return std::make_unique<HumanFkStage>(p, r);
-          },
-          {"load"}};
+  curation::StageInfo info{"human_fk",
+                           "SMPL-X forward kinematics to global joints in the robot's Z-up frame",
+                           std::move(d),
+                           [](const Params& p, const curation::JobResources& r) {
+                             return std::make_unique<HumanFkStage>(p, r);
+                           },
+                           {"load"}};
+  info.needs_products = {curation::kProductMotion};
+  info.makes_products = {curation::kProductHuman};
+  return info;
 }
 
 }  // namespace ikeer::retarget

@@ -1,25 +1,23 @@
 #include "retarget/stages/ik_init_stage.h"
+
 #include "retarget/keypoint_tasks.h"
 
 #include <algorithm>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "curation/core/products.h"
 #include "io/error.h"
-#include "retarget/ground_contact.h"
-#include "retarget/human_scaling.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
-#include "retarget/stages/keypoint_map_path.h"
 
 namespace ikeer::retarget {
 namespace {
 
-namespace fs = std::filesystem;
 using curation::Metrics;
 using curation::Params;
 using curation::Sequence;
@@ -40,30 +38,24 @@ class IkInitStage : public curation::Stage {
  public:
   IkInitStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
-        map_(KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_)),
+        setup_(r.retarget),
         solver_(robot_->model,
-                IkTasksFromMap(map_, kStageName, p.GetDouble("position_weight_scale"),
+                IkTasksFromMap(setup_->map, kStageName, p.GetDouble("position_weight_scale"),
                                p.GetDouble("rotation_weight_scale")),
                 OptionsFromParams(p)),
-        q_start_(Eigen::VectorXd::Zero(robot_->model.num_q())) {
-    contact_options_.max_step_m = p.GetDouble("contact_max_step_m");
-    contact_options_.height_band_m = p.GetDouble("contact_height_band_m");
-  }
+        q_start_(Eigen::VectorXd::Zero(robot_->model.num_q())) {}
 
   StageResult Process(Sequence& seq) override {
-    if (!seq.human) {
-      return StageResult::Fail("no_human", "ik_init needs the human keypoints (human_fk stage)");
+    if (!seq.retarget) {
+      return StageResult::Fail("no_targets",
+                               "ik_init needs the retarget inputs (retarget_targets stage)");
     }
-    const HumanKeypoints& human = *seq.human;
-    if (human.num_frames() == 0) return StageResult::Fail("no_frames", "the motion has no frames");
-
-    const FootContacts contacts = DetectFootContacts(human, contact_options_);
-    const HumanScaling scaling = ComputeHumanScaling(map_, human.skeleton());
-    const RetargetTargets targets = ComputeRetargetTargets(map_, scaling, human, contacts);
+    const RetargetTargets& targets = seq.retarget->targets;
+    if (targets.frames() == 0) return StageResult::Fail("no_frames", "the motion has no frames");
     IkSequence run = SolveIkSequence(&solver_, targets, 0, targets.frames(), q_start_);
 
     seq.robot = std::move(run.trajectory);
-    seq.robot.contacts = contacts.contacts;
+    seq.robot.contacts = seq.retarget->contacts.contacts;
 
     Metrics m;
     AddErrorMetrics(run, &m);
@@ -76,20 +68,14 @@ class IkInitStage : public curation::Stage {
     m["iterations_mean"] = it_sum / static_cast<double>(run.iterations.size());
     m["iterations_max"] = it_max;
     m["unusable_frames"] = run.unusable_frames;
-    m["ground_z_m"] = contacts.ground_z;
-    m["ground_shift_m"] = targets.ground_shift_z;
-    m["ground_from_contacts"] =
-        (targets.ground_from_contacts && contacts.levels_from_contacts) ? 1.0 : 0.0;
-    m["contact_frac_left"] = contacts.contacts.col(0).mean();
-    m["contact_frac_right"] = contacts.contacts.col(1).mean();
-    m["scale_root"] = scaling.root_scale;
-    for (const ChainScale& c : scaling.chains) m["scale_" + c.name] = c.scale;
     return StageResult::Keep(std::move(m));
   }
 
  private:
   static std::shared_ptr<const RobotDescription> RequireRobot(const curation::JobResources& r) {
-    if (!r.robot) throw Error("ik_init: the job has no robot (set `robot:` in the job file)");
+    if (!r.robot || !r.retarget) {
+      throw Error("ik_init: the job has no robot (set `robot:` in the job file)");
+    }
     return r.robot;
   }
 
@@ -119,9 +105,8 @@ class IkInitStage : public curation::Stage {
   }
 
   std::shared_ptr<const RobotDescription> robot_;  // keeps the model alive for solver_
-  KeypointMap map_;
+  std::shared_ptr<const RetargetSetup> setup_;     // and the map
   IkSolver solver_;
-  FootContactOptions contact_options_;
   Eigen::VectorXd q_start_;
 };
 
@@ -129,9 +114,7 @@ class IkInitStage : public curation::Stage {
 
 curation::StageInfo IkInitStageInfo() {
   curation::ParamDecls d;
-  d.String("keypoint_map", kDefaultKeypointMap,
-           "keypoint map YAML, relative to the job's config folder (default: the shipped G1 map)")
-      .Int("max_iterations", 10, 1, 1000, "Ceres iterations per warm-started frame")
+  d.Int("max_iterations", 10, 1, 1000, "Ceres iterations per warm-started frame")
       .Int("cold_start_iterations", 60, 1, 10000, "Ceres iterations for the first frame")
       .Double("regularization", 1e-3, 0.0, 1e6,
               "weight of ||q - q_previous||^2 (rad^2) pulling each frame toward the last")
@@ -139,17 +122,20 @@ curation::StageInfo IkInitStageInfo() {
       .Double("rotation_weight_scale", 1.0, 0.0, 1e6, "multiplies every ik_init rotation weight")
       .String("linear_solver", "dense_normal_cholesky", "Ceres linear solver",
               {"dense_normal_cholesky", "dense_qr"})
-      .Double("contact_max_step_m", 0.01, 0.0, 1.0,
-              "foot contact: largest ankle/foot joint step per frame at 30 fps (scaled by fps)")
-      .Double("contact_height_band_m", 0.025, 0.0, 1.0,
-              "foot contact: largest distance of the joint from its ground level (m)");
-  return {kStageName,
-          "sparse-keypoint IK initialisation: scaled human keypoints -> robot joints per frame",
-          std::move(d),
-          [](const Params& p, const curation::JobResources& r) {
-            return std::make_unique<IkInitStage>(p, r);
-          },
-          {"human_fk"}};
+      .Moved("keypoint_map", "moved to the job's `retarget.keypoint_map`")
+      .Moved("contact_max_step_m", "moved to the job's `retarget.contact_max_step_m`")
+      .Moved("contact_height_band_m", "moved to the job's `retarget.contact_height_band_m`");
+  curation::StageInfo info{
+      kStageName,
+      "sparse-keypoint IK initialisation: scaled human keypoints -> robot joints per frame",
+      std::move(d),
+      [](const Params& p, const curation::JobResources& r) {
+        return std::make_unique<IkInitStage>(p, r);
+      },
+      {"retarget_targets"}};
+  info.needs_products = {curation::kProductRetarget};
+  info.makes_products = {curation::kProductTrajectory};
+  return info;
 }
 
 }  // namespace ikeer::retarget

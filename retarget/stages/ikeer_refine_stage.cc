@@ -1,11 +1,11 @@
 #include "retarget/stages/ikeer_refine_stage.h"
-#include "retarget/keypoint_tasks.h"
 
-#include "retarget/stages/keypoint_map_path.h"
+#include "curation/core/products.h"
+#include "retarget/keypoint_tasks.h"
+#include "retarget/retarget_setup.h"
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <memory>
 #include <string>
@@ -14,7 +14,6 @@
 #include "curation/core/diagnostics.h"
 #include "io/error.h"
 #include "retarget/ground_contact.h"
-#include "retarget/human_scaling.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/metrics/energy_ncc.h"
@@ -27,7 +26,6 @@
 namespace ikeer::retarget {
 namespace {
 
-namespace fs = std::filesystem;
 using curation::Metrics;
 using curation::Params;
 using curation::Sequence;
@@ -126,8 +124,14 @@ std::vector<LossEntry> ParseLosses(const Params& p, const std::string& where,
   return out;
 }
 
-void Validate(const Params& p, const std::string& where, const LossRegistry* losses,
+// The job's loss registry, or null (stages built without a job use the built-ins).
+const LossRegistry* JobLosses(const curation::Extensions* extensions) {
+  return extensions == nullptr ? nullptr : extensions->Find<LossRegistry>(kLossesExtension);
+}
+
+void Validate(const Params& p, const std::string& where, const curation::Extensions* extensions,
               curation::Diagnostics* d) {
+  const LossRegistry* losses = JobLosses(extensions);
   std::shared_ptr<const LossRegistry> builtin;
   if (losses == nullptr) {
     builtin = BuiltinRegistry();
@@ -140,7 +144,9 @@ void Validate(const Params& p, const std::string& where, const LossRegistry* los
 }
 
 std::shared_ptr<const RobotDescription> RequireRobot(const curation::JobResources& r) {
-  if (!r.robot) throw Error("ikeer_refine: the job has no robot (set `robot:` in the job file)");
+  if (!r.robot || !r.retarget) {
+    throw Error("ikeer_refine: the job has no robot (set `robot:` in the job file)");
+  }
   return r.robot;
 }
 
@@ -148,13 +154,16 @@ class IkeerRefineStage : public curation::Stage {
  public:
   IkeerRefineStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
-        map_(KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_)),
+        setup_(r.retarget),
+        map_(setup_->map),
         solver_(robot_->model,
                 IkTasksFromMap(map_, "refine", p.GetDouble("position_weight_scale"),
                                p.GetDouble("rotation_weight_scale")),
                 IkOptions{}),
         neutral_(p.GetString("init") == "neutral") {
-    std::shared_ptr<const LossRegistry> registry = r.losses ? r.losses : BuiltinRegistry();
+    std::shared_ptr<const LossRegistry> registry =
+        r.extensions ? r.extensions->Share<LossRegistry>(kLossesExtension) : nullptr;
+    if (registry == nullptr) registry = BuiltinRegistry();
     curation::Diagnostics d;
     std::vector<LossEntry> entries = ParseLosses(p, kStageName, *registry, &d);
     d.ThrowIfAny();
@@ -176,11 +185,13 @@ class IkeerRefineStage : public curation::Stage {
   }
 
   StageResult Process(Sequence& seq) override {
-    if (!seq.human) {
-      return StageResult::Fail("no_human", "ikeer_refine needs the human keypoints (human_fk)");
+    if (!seq.retarget) {
+      return StageResult::Fail("no_targets",
+                               "ikeer_refine needs the retarget inputs (retarget_targets stage)");
     }
-    const HumanKeypoints& human = *seq.human;
-    const int T = human.num_frames();
+    const RetargetTargets& targets = seq.retarget->targets;
+    const FootContacts& contacts = seq.retarget->contacts;
+    const int T = targets.frames();
     if (T == 0) return StageResult::Fail("no_frames", "the motion has no frames");
     if (!neutral_ && seq.robot.frames() != T) {
       return StageResult::Fail("no_ik_init",
@@ -189,10 +200,6 @@ class IkeerRefineStage : public curation::Stage {
                                    std::to_string(seq.robot.frames()) + " frames, " + "motion " +
                                    std::to_string(T) + ")");
     }
-    const FootContacts contacts = DetectFootContacts(human);
-    const HumanScaling scaling = ComputeHumanScaling(map_, human.skeleton());
-    const RetargetTargets targets = ComputeRetargetTargets(map_, scaling, human, contacts);
-
     RobotTrajectory start = neutral_ ? NeutralStart(targets) : seq.robot;
     if (start.contacts.rows() != T) start.contacts = contacts.contacts;
     const Eigen::VectorXd energy =
@@ -273,7 +280,8 @@ class IkeerRefineStage : public curation::Stage {
   }
 
   std::shared_ptr<const RobotDescription> robot_;
-  KeypointMap map_;
+  std::shared_ptr<const RetargetSetup> setup_;  // the job's, shared by every stage
+  const KeypointMap& map_;                      // setup_->map
   IkSolver solver_;
   bool neutral_;
   std::vector<WeightedLoss> losses_;
@@ -302,8 +310,7 @@ curation::StageInfo IkeerRefineStageInfo() {
       .Int("line_search_steps", 0, 0, 100,
            "Ceres's projected line search steps after each step (0 = off: ~15 % faster, "
            "~0.01 lower NCC on the demo corpus; the joint bounds hold either way)")
-      .String("keypoint_map", kDefaultKeypointMap,
-              "keypoint map YAML, relative to the job's config folder (default: the shipped map)")
+      .Moved("keypoint_map", "moved to the job's `retarget.keypoint_map`")
       .Double("position_weight_scale", 1.0, 0.0, 1e6, "multiplies every refine position weight")
       .Double("rotation_weight_scale", 1.0, 0.0, 1e6, "multiplies every refine rotation weight");
   curation::StageInfo info{
@@ -315,6 +322,8 @@ curation::StageInfo IkeerRefineStageInfo() {
       },
       {"ik_init"}};
   info.validate = Validate;
+  info.needs_products = {curation::kProductRetarget};
+  info.makes_products = {curation::kProductTrajectory};
   return info;
 }
 

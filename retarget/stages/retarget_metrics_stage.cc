@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "curation/core/products.h"
 #include "retarget/ground_contact.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
@@ -10,10 +11,10 @@
 #include "retarget/metrics/energy_ncc.h"
 #include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
-#include "retarget/stages/keypoint_map_path.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -37,8 +38,9 @@ class RetargetMetricsStage : public curation::Stage {
         mode_(ParseBeatMode(p.GetString("align_mode"))),
         skating_threshold_(p.GetDouble("skating_height_m")) {
     if (robot_ == nullptr) throw Error(std::string(kStageName) + ": the job has no robot");
-    map_ = std::make_unique<KeypointMap>(
-        KeypointMap::Load(ResolveKeypointMapPath(p, r, kStageName), *robot_));
+    if (r.retarget == nullptr) throw Error(std::string(kStageName) + ": the job has no retarget");
+    setup_ = r.retarget;
+    map_ = &setup_->map;
     const RobotModel& model = robot_->model;
     for (const char* name : kPhumaMpjpeKeypoints)
       mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
@@ -55,6 +57,9 @@ class RetargetMetricsStage : public curation::Stage {
 
   StageResult Process(Sequence& seq) override {
     if (!seq.human) return StageResult::Fail("no_human", "retarget_metrics needs human_fk");
+    if (!seq.retarget) {
+      return StageResult::Fail("no_targets", "retarget_metrics needs the retarget inputs");
+    }
     if (seq.robot.empty()) {
       return StageResult::Fail("no_robot", "retarget_metrics needs a retargeting stage first");
     }
@@ -64,10 +69,10 @@ class RetargetMetricsStage : public curation::Stage {
     const int T = traj.frames();
     const double fps = traj.fps;
 
-    // Targets exactly as the retargeting stages build them.
-    const HumanScaling scaling = ComputeHumanScaling(*map_, human.skeleton());
-    const FootContacts contacts = DetectFootContacts(human);
-    const RetargetTargets targets = ComputeRetargetTargets(*map_, scaling, human, contacts);
+    // The targets the trajectory was solved for (a trimmed piece's are the whole sequence's).
+    const RetargetTargets& targets = seq.retarget->targets;
+    const FootContacts& contacts = seq.retarget->contacts;
+    const HumanScaling& scaling = seq.retarget->scaling;
 
     std::vector<Eigen::Vector3d> p_robot, p_target;
     p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
@@ -170,7 +175,8 @@ class RetargetMetricsStage : public curation::Stage {
   const RobotDescription* robot_;
   const BeatMode mode_;
   const double skating_threshold_;
-  std::unique_ptr<KeypointMap> map_;
+  std::shared_ptr<const RetargetSetup> setup_;
+  const KeypointMap* map_ = nullptr;  // setup_->map
   std::vector<int> mpjpe_keypoints_, upper_frames_, jerk_frames_, foot_points_, foot_side_;
 };
 
@@ -178,19 +184,22 @@ class RetargetMetricsStage : public curation::Stage {
 
 curation::StageInfo RetargetMetricsStageInfo() {
   curation::ParamDecls d;
-  d.String("keypoint_map", kDefaultKeypointMap,
-           "keypoint map YAML (targets for G_MPJPE), relative to the job's config folder")
+  d.Moved("keypoint_map", "moved to the job's `retarget.keypoint_map`")
       .String("align_mode", "paper", "Align/BC: the code of record's quirk, or corrected",
               {"paper", "corrected"})
       .Double("skating_height_m", 0.0025, 1e-5, 0.1,
               "a foot point is on the ground below this height (PHUMA: 2.5 mm)");
-  return {kStageName,
-          "measure retargeting quality (G_MPJPE, limits, contact, skating, jerk, NCC, Align)",
-          std::move(d),
-          [](const Params& p, const curation::JobResources& r) {
-            return std::make_unique<RetargetMetricsStage>(p, r);
-          },
-          {"human_fk"}};
+  curation::StageInfo info{
+      kStageName,
+      "measure retargeting quality (G_MPJPE, limits, contact, skating, jerk, NCC, Align)",
+      std::move(d),
+      [](const Params& p, const curation::JobResources& r) {
+        return std::make_unique<RetargetMetricsStage>(p, r);
+      },
+      {"human_fk"}};
+  info.needs_products = {curation::kProductHuman, curation::kProductRetarget,
+                         curation::kProductTrajectory};
+  return info;
 }
 
 }  // namespace ikeer::retarget

@@ -9,15 +9,23 @@
 #include "curation/core/diagnostics.h"
 #include "curation/stages/builtin_stages.h"
 #include "io/beat2_corpus.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/robot_description.h"
 
 namespace ikeer::testing {
 
 StageHarness::StageHarness() {
-  curation::RegisterBuiltinStages(&registry_);
+  curation::JobRegistries r = curation::BuiltinRegistries();
+  registry_ = r.stages;
+  resources_.extensions = r.extensions;
   resources_.config_dir = (SourceDir() / "configs").string();
-  resources_.robot = std::make_shared<retarget::RobotDescription>(
+  auto robot = std::make_shared<retarget::RobotDescription>(
       retarget::LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
+  resources_.robot = robot;
+  auto setup = std::make_shared<retarget::RetargetSetup>();
+  setup->keypoint_map_file = (SourceDir() / "configs/keypoint_maps/g1_smplx.yaml").string();
+  setup->map = retarget::KeypointMap::Load(setup->keypoint_map_file, *robot);
+  resources_.retarget = setup;
 }
 
 std::unique_ptr<curation::Stage> StageHarness::Make(

@@ -68,7 +68,8 @@ std::string VariantJob(const std::string& name, const std::string& stages,
 }
 
 const char kIkOnlyStages[] =
-    "  - stage: load\n  - stage: human_fk\n  - stage: ik_init\n  - stage: retarget_metrics\n";
+    "  - stage: load\n  - stage: human_fk\n  - stage: retarget_targets\n  - stage: ik_init\n  - "
+    "stage: retarget_metrics\n";
 
 // ---- the numpy oracle: corpus-level Align (paper mode) and L1 diversity -------------------
 // argv: a JSON file {"fps", "samples": [{"positions": (T, 3J), "onsets": [...]}]}. Prints the
@@ -238,7 +239,7 @@ TEST(EvalE2E, RunsTheVariantsAndWritesTheTable) {
   WriteTextFile(dir / "variants/ik_only.yaml", VariantJob("ik_only", kIkOnlyStages));
   WriteTextFile(dir / "variants/refine.yaml",
                 VariantJob("refine",
-                           "  - stage: load\n  - stage: human_fk\n"
+                           "  - stage: load\n  - stage: human_fk\n  - stage: retarget_targets\n"
                            "  - stage: drop_by_id\n    params: {pattern: \"" +
                                dropped_id +
                                "\"}\n  - stage: ik_init\n  - stage: ikeer_refine\n"

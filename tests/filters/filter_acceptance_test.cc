@@ -73,6 +73,7 @@ TEST(FilterAcceptance, CatchesDefectsWithTheRightReasonAndKeepsCleanSequences) {
                     "  - stage: load\n"
                     "  - stage: human_plausibility\n"
                     "  - stage: human_fk\n"
+                    "  - stage: retarget_targets\n"
                     "  - stage: ik_init\n"
                     "  - stage: ikeer_refine\n"
                     "  - stage: robot_attributes\n"

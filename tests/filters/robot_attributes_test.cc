@@ -65,7 +65,7 @@ class RobotAttributesTest : public ::testing::Test {
         if (d["id"] != ref.id || d.value("defect", "clean") != "clean") continue;
         Sequence seq;
         seq.ref = ref;
-        for (const char* stage : {"load", "human_fk", "ik_init"}) {
+        for (const char* stage : {"load", "human_fk", "retarget_targets", "ik_init"}) {
           const StageResult r = harness_->Make(stage)->Process(seq);
           EXPECT_EQ(r.decision, Decision::kKeep) << ref.id << " " << stage << ": " << r.details;
         }

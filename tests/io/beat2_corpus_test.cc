@@ -83,16 +83,16 @@ TEST_F(Beat2CorpusTest, ListsSequencesWithIdFieldsAndSplits) {
   EXPECT_THAT(ids, ElementsAre("10_kieks_0_103_103", "2_scott_0_1_1", "2_scott_0_70_70",
                                "4_lawrence_0_75_75", "6_carla_1_3_3"));
   const SequenceRef& s = c.sequences()[2];
-  EXPECT_EQ(s.speaker_id, 2);
-  EXPECT_EQ(s.speaker, "scott");
-  EXPECT_EQ(s.kind, 0);
-  EXPECT_EQ(s.index_start, 70);
-  EXPECT_EQ(s.emotion, "happiness");  // 65-72
+  EXPECT_EQ(s.TagInt("speaker_id"), 2);
+  EXPECT_EQ(s.Tag("speaker"), "scott");
+  EXPECT_EQ(s.TagInt("kind"), 0);
+  EXPECT_EQ(s.TagInt("index_start"), 70);
+  EXPECT_EQ(s.Tag("emotion"), "happiness");  // 65-72
   EXPECT_EQ(s.split, "val");
-  EXPECT_EQ(c.sequences()[0].emotion, "fear");          // 103-110
-  EXPECT_EQ(c.sequences()[3].emotion, "anger");         // 73-80
-  EXPECT_EQ(c.sequences()[4].emotion, "conversation");  // type 1
-  EXPECT_EQ(c.sequences()[1].emotion, "neutral");
+  EXPECT_EQ(c.sequences()[0].Tag("emotion"), "fear");          // 103-110
+  EXPECT_EQ(c.sequences()[3].Tag("emotion"), "anger");         // 73-80
+  EXPECT_EQ(c.sequences()[4].Tag("emotion"), "conversation");  // type 1
+  EXPECT_EQ(c.sequences()[1].Tag("emotion"), "neutral");
   EXPECT_EQ(fs::path(s.motion_path), root() / "smplxflame_30" / "2_scott_0_70_70.npz");
   EXPECT_EQ(fs::path(s.audio_path), root() / "wave16k" / "2_scott_0_70_70.wav");
   EXPECT_THAT(c.missing_motion_ids(), ElementsAre("99_ghost_0_1_1"));
@@ -200,11 +200,11 @@ TEST_F(Beat2CorpusTest, MissingFolderIsAClearError) {
 TEST(Beat2Id, ParsesTheFieldsAndRejectsOtherNames) {
   SequenceRef r;
   ASSERT_TRUE(ParseBeat2Id("30_katya_1_12_12", &r));
-  EXPECT_EQ(r.speaker_id, 30);
-  EXPECT_EQ(r.speaker, "katya");
-  EXPECT_EQ(r.kind, 1);
-  EXPECT_EQ(r.index_start, 12);
-  EXPECT_EQ(r.index_end, 12);
+  EXPECT_EQ(r.TagInt("speaker_id"), 30);
+  EXPECT_EQ(r.Tag("speaker"), "katya");
+  EXPECT_EQ(r.TagInt("kind"), 1);
+  EXPECT_EQ(r.TagInt("index_start"), 12);
+  EXPECT_EQ(r.TagInt("index_end"), 12);
   SequenceRef bad;
   EXPECT_FALSE(ParseBeat2Id("scott_0_1_1", &bad));
   EXPECT_FALSE(ParseBeat2Id("2_scott_x_1_1", &bad));

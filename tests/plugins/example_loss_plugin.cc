@@ -61,8 +61,12 @@ class PelvisHeight : public ikeer::retarget::Loss {
 
 extern "C" int ikeer_plugin_register(ikeer::curation::PluginContext* ctx) {
   if (ctx->abi_version != IKEER_PLUGIN_ABI_VERSION) return 1;
-  if (ctx->losses == nullptr) return 0;  // a job without refinement: nothing to add
-  ctx->losses->Register(
+  auto* losses =
+      ctx->extensions == nullptr
+          ? nullptr
+          : ctx->extensions->Find<ikeer::retarget::LossRegistry>(ikeer::retarget::kLossesExtension);
+  if (losses == nullptr) return 0;  // a job without refinement: nothing to add
+  losses->Register(
       {"pelvis_height", "example plug-in loss: keeps the pelvis (root) at height z_m",
        ikeer::curation::ParamDecls().Double("z_m", 0.75, 0.0, 2.0, "target pelvis height (m)"),
        [](const ikeer::curation::Params& p) { return std::make_unique<PelvisHeight>(p); }});

@@ -154,7 +154,7 @@ extern "C" int ikeer_plugin_register(PluginContext* ctx) {
           .Bool("relative", false, "ranges are frames of the record seen, not source frames"),
       [](const Params& p, const JobResources&) { return std::make_unique<DropFrames>(p); }};
   drop_frames.validate = [](const Params& p, const std::string& where,
-                            const ikeer::retarget::LossRegistry*, Diagnostics* d) {
+                            const ikeer::curation::Extensions*, Diagnostics* d) {
     if (!ParseRanges(p.GetString("ranges"))) {
       d->Add(0, where + ".ranges", "expected \"b:e,b:e\" with 0 <= b < e");
     }

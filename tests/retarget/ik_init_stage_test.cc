@@ -29,6 +29,7 @@
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/keypoint_tasks.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -93,17 +94,31 @@ io::SmplxMotion GestureMotion(int frames) {
   return m;
 }
 
+// The shipped G1 map with the default contact rule: the job's retarget section.
+std::shared_ptr<const RetargetSetup> G1Setup() {
+  static const auto setup = [] {
+    auto s = std::make_shared<RetargetSetup>();
+    s->keypoint_map_file = (SourceDir() / "configs/keypoint_maps/g1_smplx.yaml").string();
+    s->map = KeypointMap::Load(s->keypoint_map_file, *G1());
+    return s;
+  }();
+  return setup;
+}
+
+// What load -> human_fk -> retarget_targets leave in the record.
 curation::Sequence MakeSequence(const io::SmplxMotion& motion) {
   curation::Sequence seq;
   seq.ref.id = "synthetic";
   seq.motion = motion;
   seq.human = ComputeHumanKeypoints(motion, SmplxSkeleton::Neutral(), HumanFkOptions::BodyOnly());
+  seq.retarget = ComputeRetargetInputs(*G1Setup(), *seq.human);
   return seq;
 }
 
 curation::JobResources Resources(const std::string& config_dir) {
   curation::JobResources r;
   r.robot = G1();
+  r.retarget = G1Setup();
   r.config_dir = config_dir;
   return r;
 }
@@ -144,8 +159,11 @@ TEST(IkInitStageTest, IsRegisteredAsABuiltinThatNeedsHumanFk) {
   curation::RegisterBuiltinStages(&registry);
   const curation::StageInfo* info = registry.Find("ik_init");
   ASSERT_NE(info, nullptr);
-  EXPECT_THAT(info->default_needs, ::testing::ElementsAre("human_fk"));
-  EXPECT_NE(info->params.Find("keypoint_map"), nullptr);
+  EXPECT_THAT(info->default_needs, ::testing::ElementsAre("retarget_targets"));
+  // The map and the contact rule are the job's (`retarget:`), shared by every stage.
+  EXPECT_EQ(info->params.Find("keypoint_map"), nullptr);
+  EXPECT_NE(info->params.MovedTo("keypoint_map"), nullptr);
+  EXPECT_NE(info->params.MovedTo("contact_max_step_m"), nullptr);
   EXPECT_NE(info->params.Find("max_iterations"), nullptr);
 }
 
@@ -163,22 +181,16 @@ TEST(IkInitStageTest, FillsTheRobotTrajectoryAndMetrics) {
   ASSERT_EQ(robot.contacts.rows(), T);
   ASSERT_EQ(robot.contacts.cols(), 2);
   const curation::Metrics& m = run.result.metrics;
-  for (const char* key :
-       {"pos_err_mean_m", "pos_err_max_m", "rot_err_mean_rad", "rot_err_max_rad", "iterations_mean",
-        "iterations_max", "unusable_frames", "ground_z_m", "ground_shift_m", "ground_from_contacts",
-        "contact_frac_left", "contact_frac_right", "scale_root", "scale_left_leg",
-        "scale_right_arm"}) {
+  for (const char* key : {"pos_err_mean_m", "pos_err_max_m", "rot_err_mean_rad", "rot_err_max_rad",
+                          "iterations_mean", "iterations_max", "unusable_frames"}) {
     EXPECT_EQ(m.count(key), 1u) << key;
   }
   EXPECT_EQ(m.at("unusable_frames"), 0.0);
-  EXPECT_EQ(m.at("ground_from_contacts"), 1.0);
   // The G1 cannot copy the human exactly (shorter limbs are scaled away, but its joints and
   // calibration differ): a few centimetres on average is the expected size of the residual.
   EXPECT_LT(m.at("pos_err_mean_m"), 0.04);
   EXPECT_LT(m.at("pos_err_max_m"), 0.08);
   EXPECT_LT(m.at("rot_err_mean_rad"), 0.1);
-  EXPECT_GT(m.at("scale_root"), 0.7);  // G1 legs are ~80 % of the neutral SMPL-X's
-  EXPECT_LT(m.at("scale_root"), 0.9);
   std::printf("[ ik_init ] %d frames in %.3f s CPU: %.0f frames/s; mean %.2f iterations/frame\n", T,
               run.cpu_seconds, T / run.cpu_seconds, m.at("iterations_mean"));
 }
@@ -300,24 +312,7 @@ TEST(IkInitStageTest, IsDeterministic) {
   EXPECT_TRUE(third.robot.q == run.seq.robot.q);
 }
 
-TEST(IkInitStageTest, ResolvesTheKeypointMapPath) {
-  ScratchDir dir("ik_init");
-  // Default path, a job folder without keypoint_maps/: the map beside the robot's configs.
-  EXPECT_NO_THROW(MakeStage(Resources(dir.path().string())));
-  // A relative path resolves against the job's config folder.
-  WriteTextFile(dir / "my_map.yaml",
-                ReadTextFile(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml"));
-  EXPECT_NO_THROW(MakeStage(Resources(dir.path().string()), {{"keypoint_map", "my_map.yaml"}}));
-  // A set path that is not there is an error naming it (no silent fallback).
-  try {
-    MakeStage(Resources(ConfigsDir()), {{"keypoint_map", "keypoint_maps/missing.yaml"}});
-    ADD_FAILURE() << "expected an Error";
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("keypoint_maps/missing.yaml"));
-  }
-}
-
-TEST(IkInitStageTest, NeedsARobotAndTheHumanKeypoints) {
+TEST(IkInitStageTest, NeedsARobotAndTheRetargetInputs) {
   curation::JobResources no_robot;
   no_robot.config_dir = ConfigsDir();
   EXPECT_THROW(MakeStage(no_robot), Error);
@@ -326,7 +321,7 @@ TEST(IkInitStageTest, NeedsARobotAndTheHumanKeypoints) {
   seq.motion = GestureMotion(10);
   const curation::StageResult r = stage->Process(seq);
   EXPECT_EQ(r.decision, curation::Decision::kFail);
-  EXPECT_EQ(r.reason, "no_human");
+  EXPECT_EQ(r.reason, "no_targets");
 }
 
 // Speed on a demo-like sequence (30 s at 30 fps, every frame through the whole stage).

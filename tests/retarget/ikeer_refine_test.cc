@@ -41,7 +41,7 @@ fs::path Corpus() { return testing::DemoCorpus(kSequences, kSeconds, kSeed); }
 class IkeerRefineTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    seq_ = harness_.CleanSequence(Corpus(), {"load", "human_fk", "ik_init"});
+    seq_ = harness_.CleanSequence(Corpus(), {"load", "human_fk", "retarget_targets", "ik_init"});
   }
 
   std::unique_ptr<curation::Stage> Make(const std::string& name,
@@ -133,12 +133,9 @@ TEST_F(IkeerRefineTest, StitchedWindowsHaveNoJumpAtTheSeams) {
 
 // Loads a job with the built-in stages and losses; returns the ConfigError's text ("" if none).
 std::string LoadErrors(const fs::path& job, const std::vector<std::string>& overrides = {}) {
-  curation::StageRegistry stages;
-  curation::RegisterBuiltinStages(&stages);
-  LossRegistry losses;
-  RegisterBuiltinLosses(&losses);
+  const curation::JobRegistries r = curation::BuiltinRegistries();
   try {
-    curation::LoadJobConfig(job.string(), overrides, stages, &losses);
+    curation::LoadJobConfig(job.string(), overrides, r.stages, r.extensions.get());
   } catch (const curation::ConfigError& e) {
     return e.what();
   }
@@ -152,7 +149,8 @@ TEST(IkeerRefineConfig, BadLossEntriesAreConfigErrorsNamingTheKey) {
     testing::WriteTextFile(
         path, "corpus: {path: " + Corpus().string() + "}\nrobot: " +
                   (testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml").string() +
-                  "\nstages:\n  - stage: load\n  - stage: human_fk\n  - stage: ik_init\n"
+                  "\nstages:\n  - stage: load\n  - stage: human_fk\n  - stage: retarget_targets\n  "
+                  "- stage: ik_init\n"
                   "  - stage: ikeer_refine\n    params:\n      losses:\n" +
                   losses);
     return path;
@@ -160,7 +158,7 @@ TEST(IkeerRefineConfig, BadLossEntriesAreConfigErrorsNamingTheKey) {
   EXPECT_EQ(LoadErrors(job("        - {loss: keypoints, weight: 1}\n")), "");
   const std::string unknown =
       LoadErrors(job("        - {loss: keypoints}\n        - {loss: no_such_loss, weight: 1}\n"));
-  EXPECT_THAT(unknown, HasSubstr("stages[3] (ikeer_refine).params.losses[1].loss"));
+  EXPECT_THAT(unknown, HasSubstr("stages[4] (ikeer_refine).params.losses[1].loss"));
   EXPECT_THAT(unknown, HasSubstr("unknown loss 'no_such_loss'"));
   EXPECT_THAT(unknown, HasSubstr("energy_envelope"));  // lists the known ones
 
@@ -225,7 +223,8 @@ TEST(ExampleLossPlugin, PullsThePelvisAndBadPluginsAreClearErrors) {
             testing::StageHarness::CleanSequenceId(Corpus()) + "]}\nrobot: " +
             (testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml").string() +
             "\nplugins: [" + plugins +
-            "]\nstages:\n  - stage: load\n  - stage: human_fk\n  - stage: ik_init\n"
+            "]\nstages:\n  - stage: load\n  - stage: human_fk\n  - stage: retarget_targets\n  - "
+            "stage: ik_init\n"
             "  - stage: ikeer_refine\n    params:\n      iterations: 5\n      outer_iterations: 1\n"
             "      losses:\n        - {loss: keypoints, weight: 1}\n" +
             extra_loss + "output: {write_audio: false, reports: false}\nrun: {progress: none}\n");

@@ -26,7 +26,8 @@ using curation::Sequence;
 class RetargetMetricsStageTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    seq_ = harness_.CleanSequence(testing::DemoCorpus(4, 8, 21), {"load", "human_fk", "ik_init"});
+    seq_ = harness_.CleanSequence(testing::DemoCorpus(4, 8, 21),
+                                  {"load", "human_fk", "retarget_targets", "ik_init"});
   }
 
   curation::Metrics Measure(Sequence seq) { return harness_.Measure(std::move(seq)); }

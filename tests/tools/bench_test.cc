@@ -102,6 +102,23 @@ void CheckFramesAndRates(const json& j) {
     EXPECT_NEAR(s["ik_init_over_kdl_fps_ratio"].get<double>(),
                 s["ik_init_fps_per_core"].get<double>() / s["kdl_ik_fps_per_core"].get<double>(),
                 1e-9);
+    // Costs in FK + Jacobian units: CPU seconds per frame over the unit's CPU seconds, so the
+    // ratio of two stages' costs is the inverse ratio of their CPU-time rates.
+    const json& c = s["cost_per_frame_units"];
+    EXPECT_TRUE(PositiveFinite(s["cost_unit_us"])) << s.dump();
+    for (const char* k : {"ik_init", "ikeer_refine", "pipeline_1_thread", "kdl_lma_4_limbs"}) {
+      EXPECT_TRUE(PositiveFinite(c[k])) << k;
+    }
+    EXPECT_NEAR(
+        c["ikeer_refine"].get<double>() / c["ik_init"].get<double>(),
+        s["ik_init_fps_per_core_cpu"].get<double>() / s["refine_fps_per_core_cpu"].get<double>(),
+        1e-6);
+    EXPECT_NEAR(c["ik_init"].get<double>(),
+                1e6 / s["ik_init_fps_per_core_cpu"].get<double>() / s["cost_unit_us"].get<double>(),
+                1e-6 * c["ik_init"].get<double>());
+    // One frame of IK is several FK + Jacobian evaluations (iterations), never fewer than one.
+    EXPECT_GT(c["ik_init"].get<double>(), 1.0);
+    EXPECT_GT(s["cost_unit_keypoints"].get<int>(), 0);
   }
 }
 

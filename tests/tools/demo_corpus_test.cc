@@ -299,12 +299,13 @@ TEST_F(DemoCorpusTest, SplitFileAndIdsFollowBeat2) {
     EXPECT_TRUE(type == "train" || type == "val" || type == "test") << type;
     io::SequenceRef ref;
     ASSERT_TRUE(io::ParseBeat2Id(id, &ref)) << id;
-    EXPECT_EQ(ref.kind, 0) << id;
-    EXPECT_EQ(ref.index_start, ref.index_end) << id;
-    EXPECT_GE(ref.index_start, 1);
-    EXPECT_LE(ref.index_start, 118);
-    EXPECT_TRUE(names.count(std::to_string(ref.speaker_id) + "_" + ref.speaker)) << id;
-    emotions.insert(ref.emotion);
+    EXPECT_EQ(ref.TagInt("kind"), 0) << id;
+    EXPECT_EQ(ref.TagInt("index_start"), ref.TagInt("index_end")) << id;
+    EXPECT_GE(ref.TagInt("index_start"), 1);
+    EXPECT_LE(ref.TagInt("index_start"), 118);
+    EXPECT_TRUE(names.count(std::to_string(ref.TagInt("speaker_id")) + "_" + ref.Tag("speaker")))
+        << id;
+    emotions.insert(ref.Tag("emotion"));
   }
   EXPECT_EQ(split.size(), 12u);
   EXPECT_GT(per_type["train"], per_type["val"] + per_type["test"]);

@@ -221,5 +221,36 @@ TEST(WorkspaceTest, AJobWithoutARobotIsAConfigError) {
   EXPECT_FALSE(fs::exists(scratch / "out/workspace"));
 }
 
+// A job whose refinement uses a plug-in's loss opens in `ikeer workspace` exactly as in
+// `ikeer run` (one OpenJob: the plug-in's losses are there when ikeer_refine is validated).
+TEST(WorkspaceTest, AJobWithAPluginLossWorks) {
+  ScratchDir scratch("workspace_plugin");
+  const fs::path job = scratch / "job.yaml";
+  WriteTextFile(job,
+                "name: plug\ncorpus: {path: " + Corpus().string() + "}\nrobot: " +
+                    (testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml").string() +
+                    "\nplugins: [" IKEER_EXAMPLE_LOSS_PLUGIN
+                    "]\nstages:\n"
+                    "  - stage: load\n  - stage: human_fk\n  - stage: retarget_targets\n"
+                    "  - stage: ik_init\n  - stage: ikeer_refine\n    params:\n"
+                    "      losses:\n        - {loss: keypoints, weight: 1}\n"
+                    "        - {loss: pelvis_height, weight: 10, params: {z_m: 0.7}}\n"
+                    "  - stage: robot_attributes\n    params: {reach_samples: 2000}\n");
+  RunWorkspace(job, scratch / "out", "--sequences 1");
+  const json w = json::parse(ReadTextFile(scratch / "out/workspace/workspace.json"));
+  EXPECT_GT(w["frames"].get<int64_t>(), 0) << w.dump();
+  // Without the plug-in the same job is refused before any work, naming the loss.
+  WriteTextFile(scratch / "noplug.yaml", [&] {
+    std::string text = ReadTextFile(job);
+    const std::string from = "plugins: [" IKEER_EXAMPLE_LOSS_PLUGIN "]\n";
+    text.replace(text.find(from), from.size(), "");
+    return text;
+  }());
+  const testing::CommandResult r = RunIkeer("workspace " + (scratch / "noplug.yaml").string() +
+                                            " --out " + (scratch / "out2").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("unknown loss 'pelvis_height'"));
+}
+
 }  // namespace
 }  // namespace ikeer

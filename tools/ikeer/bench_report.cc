@@ -22,10 +22,14 @@ struct Figures {
   double rss1 = 0, rss2 = 0;    // maxima
   bool rss_near_floor = false;  // a child's peak within 5 % of the RSS it inherited
   int64_t pipe_failures = 0;    // child runs that did not exit 0
+  CostUnit unit;                // summed evaluations and CPU time
 
   void Add(const SizeResult& s) {
     frames += s.frames;
     stages.Add(s.stages);
+    unit.evaluations += s.unit.evaluations;
+    unit.cpu_s += s.unit.cpu_s;
+    unit.keypoints = s.unit.keypoints;
     pipe1_wall += s.pipeline_1.wall_s;
     pipe2_wall += s.pipeline_2.wall_s;
     pipe1_cpu += s.pipeline_1.cpu_s();
@@ -50,6 +54,8 @@ struct Figures {
   double kdl_ratio_cpu() const {
     return stages.kdl.fps_cpu() > 0 ? stages.ik_init.fps_cpu() / stages.kdl.fps_cpu() : 0.0;
   }
+  // CPU seconds per frame of a rate in frames per CPU second, in cost units (bench_unit.h).
+  double Units(double fps_cpu) const { return fps_cpu > 0 ? unit.Units(1.0 / fps_cpu) : 0.0; }
   double kdl_frac(int64_t n) const {
     return stages.kdl.solves > 0 ? static_cast<double>(n) / static_cast<double>(stages.kdl.solves)
                                  : 0.0;
@@ -89,6 +95,14 @@ json FiguresJson(const Figures& f) {
   j["ik_init_sequences"] = s.ik_init.sequences;
   j["refine_sequences"] = s.refine.sequences;
   j["stage_failures"] = s.ik_init.failed + s.refine.failed + s.unprepared;
+  // Machine-independent costs: CPU time per frame in units of one FK + keypoint Jacobians.
+  j["cost_unit_us"] = 1e6 * f.unit.seconds();
+  j["cost_unit_keypoints"] = f.unit.keypoints;
+  j["cost_per_frame_units"] = {{"ik_init", f.Units(s.ik_init.fps_cpu())},
+                               {"ikeer_refine", f.Units(s.refine.fps_cpu())},
+                               {"pipeline_1_thread", f.Units(f.pipeline_cpu_fps_1())},
+                               {"pipeline_2_threads", f.Units(f.pipeline_cpu_fps_2())},
+                               {"kdl_lma_4_limbs", f.Units(s.kdl.fps_cpu())}};
   return j;
 }
 
@@ -219,6 +233,18 @@ std::string FormatBenchReport(const BenchReport& r) {
   figure(
       "pipeline peak RSS, 2 threads (MiB)", [](const Figures& f) { return Fixed(f.rss2, 1); },
       target("< " + Grouped(kPeakRssTargetMb), all.rss2 < kPeakRssTargetMb));
+  figure("cost unit: FK + keypoint Jacobians (us)",
+         [](const Figures& f) { return Fixed(1e6 * f.unit.seconds(), 2); });
+  figure("ik_init cost per frame (units)",
+         [](const Figures& f) { return Fixed(f.Units(f.stages.ik_init.fps_cpu()), 1); });
+  figure("ikeer_refine cost per frame (units)",
+         [](const Figures& f) { return Fixed(f.Units(f.stages.refine.fps_cpu()), 1); });
+  figure("pipeline cost per frame, 1 / 2 thr (units)", [](const Figures& f) {
+    return Fixed(f.Units(f.pipeline_cpu_fps_1()), 0) + "/" +
+           Fixed(f.Units(f.pipeline_cpu_fps_2()), 0);
+  });
+  figure("KDL LMA cost per frame, 4 limbs (units)",
+         [](const Figures& f) { return Fixed(f.Units(f.stages.kdl.fps_cpu()), 1); });
   figure("KDL LMA frames/s per core (wall, 4 limbs)",
          [](const Figures& f) { return Grouped(f.stages.kdl.fps()); });
   figure("KDL LMA frames/s per core (CPU time)",
@@ -245,7 +271,10 @@ std::string FormatBenchReport(const BenchReport& r) {
   out << "\nframes/s per core: single thread; pipeline = `ikeer run` as a child process (wall "
          "from the parent,\npeak RSS from wait4), fresh output folder per run. KDL solves each "
          "limb alone for its end pose\n(no limits, no other keypoints); ik_init solves the whole "
-         "body for all the map's weighted keypoints.\n";
+         "body for all the map's weighted keypoints.\nunits: CPU time per frame / CPU time of one "
+         "FK pass + "
+         "the map's keypoint Jacobians, timed in the\nsame run (bench_unit.h): a cost that does "
+         "not move with the machine or its load, unlike frames/s.\n";
   if (all.rss_near_floor) {
     out << "warning: a pipeline run's peak RSS is within 5 % of the bench's own RSS when it "
            "forked it\n(bench_rss_mb_at_fork), which the child inherits: that figure is only an "

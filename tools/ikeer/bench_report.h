@@ -38,6 +38,7 @@ struct SizeResult {
   ChildRun pipeline_1;  // `ikeer run --threads 1`
   ChildRun pipeline_2;  // `ikeer run --threads 2`
   StageBenchResult stages;
+  CostUnit unit;  // one FK + keypoint Jacobians, timed beside the stages (bench_unit.h)
 };
 
 struct BenchReport {

@@ -3,24 +3,16 @@
 #include <time.h>
 
 #include <chrono>
-#include <optional>
 
 #include "curation/core/stage.h"
 #include "curation/core/stage_registry.h"
 #include "curation/job_config.h"
 #include "curation/runner.h"
 #include "curation/stages/builtin_stages.h"
-#include "io/beat2_corpus.h"
 #include "io/error.h"
-#include "retarget/ground_contact.h"
-#include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
-#include "retarget/smplx_body_model.h"
-#include "retarget/stages/keypoint_map_path.h"
-#include "retarget/stages/losses/builtin_losses.h"
-#include "retarget/stages/losses/loss_registry.h"
 
 namespace ikeer::bench {
 namespace {
@@ -32,6 +24,7 @@ using curation::Sequence;
 
 constexpr char kLoad[] = "load";
 constexpr char kHumanFk[] = "human_fk";
+constexpr char kTargets[] = "retarget_targets";
 constexpr char kIkInit[] = "ik_init";
 constexpr char kRefine[] = "ikeer_refine";
 
@@ -78,14 +71,11 @@ void StageBenchResult::Add(const StageBenchResult& o) {
 }
 
 struct StageBench::Impl {
-  curation::StageRegistry registry;
-  std::shared_ptr<retarget::LossRegistry> losses = std::make_shared<retarget::LossRegistry>();
-  curation::JobConfig job;
-  curation::JobResources resources;
+  curation::OpenedJob opened;
+  const curation::JobConfig& job = opened.config;
+  const curation::StageRegistry& registry = opened.stages;
   bool refine_from_job = false;
-  std::unique_ptr<curation::Stage> load, human_fk, ik_init, refine;
-  std::optional<retarget::KeypointMap> map;  // ik_init's, for the KDL peer's targets
-  retarget::FootContactOptions contact_options;
+  std::unique_ptr<curation::Stage> load, human_fk, targets, ik_init, refine;
   std::unique_ptr<KdlLimbPeer> kdl;
 
   // The job's parameters for `stage` (its first entry), or the stage's defaults.
@@ -102,61 +92,36 @@ struct StageBench::Impl {
   }
 
   std::unique_ptr<curation::Stage> Make(const std::string& stage, const Params& p) const {
-    return registry.Find(stage)->create(p, resources);
+    return registry.Find(stage)->create(p, opened.resources);
   }
 
-  Impl(const std::string& job_file, const fs::path& corpus, const fs::path& scratch) {
-    curation::RegisterBuiltinStages(&registry);
-    retarget::RegisterBuiltinLosses(losses.get());
-    const std::vector<std::string> overrides = {"corpus.path=" + corpus.string(),
-                                                "output.dir=" + scratch.string()};
-    curation::LoadJobPlugins(job_file, overrides, &registry, losses.get());
-    job = curation::LoadJobConfig(job_file, overrides, registry, losses.get());
-    // The resources `ikeer run` builds (curation/runner.cc), minus the run folder's hashes.
-    resources.losses = losses;
-    resources.config_dir = job.base_dir;
-    resources.output_dir = scratch.string();
-    resources.cache_dir = (scratch / "cache").string();
+  Impl(const std::string& job_file, const fs::path& corpus, const fs::path& scratch)
+      : opened(
+            curation::OpenJob(curation::BuiltinRegistries(),
+                              {job_file, {"corpus.path=" + corpus.string()}, scratch.string()})) {
     if (job.robot.empty()) throw Error("bench: job " + job.file + " has no robot");
-    resources.robot =
-        std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
-    if (!job.body_model.empty()) {
-      resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
-          retarget::SmplxBodyModel::Load(job.body_model));
-    }
     load = Make(kLoad, ParamsFor(kLoad));
     human_fk = Make(kHumanFk, ParamsFor(kHumanFk));
-    const Params ik_params = ParamsFor(kIkInit);
-    ik_init = Make(kIkInit, ik_params);
+    targets = Make(kTargets, ParamsFor(kTargets));
+    ik_init = Make(kIkInit, ParamsFor(kIkInit));
     refine = Make(kRefine, ParamsFor(kRefine, &refine_from_job));
-    map.emplace(retarget::KeypointMap::Load(
-        retarget::ResolveKeypointMapPath(ik_params, resources, kIkInit), *resources.robot));
-    contact_options.max_step_m = ik_params.GetDouble("contact_max_step_m");
-    contact_options.height_band_m = ik_params.GetDouble("contact_height_band_m");
-    kdl = std::make_unique<KdlLimbPeer>(*resources.robot, *map);
+    kdl = std::make_unique<KdlLimbPeer>(*opened.resources.robot, opened.resources.retarget->map);
   }
 
   StageBenchResult Run() {
-    const io::Beat2Corpus corpus = io::Beat2Corpus::Open(job.corpus.path);
-    const io::CorpusSelection selection{job.corpus.splits, job.corpus.speakers, job.corpus.ids,
-                                        job.corpus.exclude_ids, job.corpus.limit};
     StageBenchResult result;
-    for (const io::SequenceRef& ref : corpus.Select(selection)) {
+    for (const io::SequenceRef& ref : opened.SelectSequences()) {
       Sequence seq;
       seq.ref = ref;
       if (load->Process(seq).decision != Decision::kKeep ||
-          human_fk->Process(seq).decision != Decision::kKeep) {
+          human_fk->Process(seq).decision != Decision::kKeep ||
+          targets->Process(seq).decision != Decision::kKeep) {
         ++result.unprepared;
         continue;
       }
       if (!TimedProcess(ik_init.get(), &seq, &result.ik_init)) continue;
-      // The KDL peer on the same targets as ik_init (rebuilt untimed: the same functions).
-      const retarget::HumanKeypoints& human = *seq.human;
-      const retarget::FootContacts contacts = retarget::DetectFootContacts(human, contact_options);
-      const retarget::HumanScaling scaling = retarget::ComputeHumanScaling(*map, human.skeleton());
-      const retarget::RetargetTargets targets =
-          retarget::ComputeRetargetTargets(*map, scaling, human, contacts);
-      result.kdl.Add(kdl->Solve(targets, seq.robot));
+      // The KDL peer on the same targets as ik_init.
+      result.kdl.Add(kdl->Solve(seq.retarget->targets, seq.robot));
       TimedProcess(refine.get(), &seq, &result.refine);
     }
     return result;
@@ -179,5 +144,9 @@ std::vector<std::string> StageBench::job_stages() const {
 }
 
 std::vector<KdlLimbInfo> StageBench::kdl_limbs() const { return impl_->kdl->limbs(); }
+
+CostUnit StageBench::MeasureUnit() const {
+  return MeasureCostUnit(*impl_->opened.resources.robot, impl_->opened.resources.retarget->map);
+}
 
 }  // namespace ikeer::bench

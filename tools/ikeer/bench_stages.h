@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "tools/ikeer/bench_kdl.h"
+#include "tools/ikeer/bench_unit.h"
 
 namespace ikeer::bench {
 
@@ -62,6 +63,8 @@ class StageBench {
   bool refine_from_job() const;                 // the job lists ikeer_refine
   std::vector<std::string> job_stages() const;  // the job's stage names, in order
   std::vector<KdlLimbInfo> kdl_limbs() const;
+  // One FK + keypoint-Jacobian evaluation of the job's robot and map, timed now (bench_unit.h).
+  CostUnit MeasureUnit() const;
 
  private:
   struct Impl;

@@ -36,7 +36,6 @@
 #include "curation/runner.h"
 #include "curation/stages/builtin_stages.h"
 #include "io/error.h"
-#include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/loss_registry.h"
 #include "tools/ikeer/bench_process.h"
 #include "tools/ikeer/bench_report.h"
@@ -105,14 +104,11 @@ fs::path ResolveJob(const std::string& job) {
 
 // Loads the job once as `ikeer run` would, so a bad job stops the bench before any work.
 void ValidateJob(const fs::path& job, const fs::path& work) {
-  curation::StageRegistry registry;
-  curation::RegisterBuiltinStages(&registry);
-  retarget::LossRegistry losses;
-  retarget::RegisterBuiltinLosses(&losses);
-  const std::vector<std::string> overrides = {"corpus.path=" + (work / "corpus").string(),
-                                              "output.dir=" + (work / "out").string()};
-  curation::LoadJobPlugins(job.string(), overrides, &registry, &losses);
-  curation::LoadJobConfig(job.string(), overrides, registry, &losses);
+  // The corpus is made later; only the job file, its plug-ins, robot and retarget are checked.
+  curation::OpenJobOptions o{
+      job.string(), {"corpus.path=" + (work / "corpus").string()}, (work / "out").string()};
+  o.open_corpus = false;
+  curation::OpenJob(curation::BuiltinRegistries(), o);
 }
 
 // The work folder: --work (kept), or a fresh temporary one removed when the bench ends.
@@ -265,6 +261,8 @@ int RunBench(const Args& args) {
     bench::StageBench stages(job.string(), corpora[i],
                              work.path() / ("stages-" + std::to_string(sizes[i])));
     report.sizes[i].stages = stages.Run();
+    // The cost unit right after the stages it scales, in the same process and machine state.
+    report.sizes[i].unit = stages.MeasureUnit();
     if (i == 0) {
       report.job_stages = stages.job_stages();
       report.refine_from_job = stages.refine_from_job();

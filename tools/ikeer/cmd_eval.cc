@@ -22,11 +22,9 @@ cli::Action Setup(CLI::App* sub) {
   sub->add_flag("--restart", options->restart,
                 "discard the variants' earlier runs in the output folder and start over");
   return [options]() -> int {
-    curation::StageRegistry registry;
-    curation::RegisterBuiltinStages(&registry);
     curation::EvalSummary s;
     try {
-      s = curation::RunEval(*options, registry, &std::cout);
+      s = curation::RunEval(*options, curation::BuiltinRegistries, &std::cout);
     } catch (const curation::ConfigError& e) {
       std::cerr << "ikeer eval: " << e.what() << "\n";
       return cli::kExitConfigError;

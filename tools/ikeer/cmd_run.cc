@@ -68,11 +68,9 @@ cli::Action Setup(CLI::App* sub) {
       opts.task = std::atoi(id);
       opts.num_tasks = std::atoi(count);
     }
-    curation::StageRegistry registry;
-    curation::RegisterBuiltinStages(&registry);
     curation::RunSummary s;
     try {
-      s = curation::RunJob(opts, &registry);
+      s = curation::RunJob(opts, curation::BuiltinRegistries());
     } catch (const curation::ConfigError& e) {
       std::cerr << "ikeer run: " << e.what() << "\n";
       return cli::kExitConfigError;

@@ -5,7 +5,7 @@
 #include "curation/core/diagnostics.h"
 #include "curation/runner.h"
 #include "curation/stages/builtin_stages.h"
-#include "retarget/stages/losses/builtin_losses.h"
+#include "retarget/stages/losses/loss_registry.h"
 #include "tools/ikeer/command.h"
 
 namespace {
@@ -16,13 +16,13 @@ cli::Action Setup(CLI::App* sub) {
   auto config = std::make_shared<std::string>();
   sub->add_option("config", *config, "job file whose plug-ins to load as well");
   return [config]() -> int {
-    curation::StageRegistry registry;
-    curation::RegisterBuiltinStages(&registry);
-    retarget::LossRegistry losses;
-    retarget::RegisterBuiltinLosses(&losses);
+    curation::JobRegistries registries = curation::BuiltinRegistries();
+    const curation::StageRegistry& registry = registries.stages;
+    const retarget::LossRegistry& losses =
+        *registries.extensions->Find<retarget::LossRegistry>(retarget::kLossesExtension);
     if (!config->empty()) {
       try {
-        curation::LoadJobPlugins(*config, {}, &registry, &losses);
+        curation::LoadJobPlugins(*config, {}, &registries);
       } catch (const curation::ConfigError& e) {
         std::cerr << "ikeer stages: " << e.what() << "\n";
         return cli::kExitConfigError;
@@ -43,6 +43,12 @@ cli::Action Setup(CLI::App* sub) {
         std::cout << "  needs:";
         for (const auto& n : info->default_needs) std::cout << " " << n;
         std::cout << "\n";
+      }
+      if (!info->needs_products.empty() || !info->makes_products.empty()) {
+        std::cout << "  products:";
+        for (const auto& n : info->needs_products) std::cout << " <" << n;
+        for (const auto& n : info->makes_products) std::cout << " >" << n;
+        std::cout << "  (< reads, > makes)\n";
       }
       print_params(info->params);
       std::cout << "\n";

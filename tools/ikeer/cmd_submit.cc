@@ -11,7 +11,6 @@
 #include "curation/runner.h"
 #include "curation/slurm_submit.h"
 #include "curation/stages/builtin_stages.h"
-#include "io/beat2_corpus.h"
 #include "retarget/robot_description.h"
 #include "tools/ikeer/command.h"
 
@@ -30,23 +29,6 @@ struct Args {
   std::vector<std::string> overrides;
   bool dry_run = false;
 };
-
-// What `ikeer run` would refuse at start-up besides the job file itself: an unreadable robot or
-// corpus. Better found now than in the log of every task after a wait in the queue.
-void CheckInputs(const curation::JobConfig& job) {
-  if (!job.robot.empty()) {
-    try {
-      retarget::LoadRobotDescription(job.robot);
-    } catch (const Error& e) {
-      throw curation::ConfigError({{job.file, 0, "robot", e.what()}});
-    }
-  }
-  try {
-    io::Beat2Corpus::Open(job.corpus.path);
-  } catch (const Error& e) {
-    throw curation::ConfigError({{job.file, 0, "corpus.path", e.what()}});
-  }
-}
 
 // A folder that already holds a run must be resumed with the same settings, or every task
 // would refuse to start; say so now rather than in N task logs.
@@ -99,14 +81,12 @@ cli::Action Setup(CLI::App* sub) {
   return [args]() -> int {
     curation::SlurmJobSpec spec;
     try {
-      curation::StageRegistry registry;
-      curation::RegisterBuiltinStages(&registry);
-      curation::LoadJobPlugins(args->config, args->overrides, &registry);
-      const curation::JobConfig job =
-          curation::LoadJobConfig(args->config, args->overrides, registry);
-      CheckInputs(job);
-      spec.out_dir =
-          args->out.empty() ? job.output.dir : fs::absolute(args->out).lexically_normal().string();
+      // Opening the job checks everything a task would (robot, retarget, corpus): better found
+      // now than in the log of every task after a wait in the queue.
+      const curation::OpenedJob opened = curation::OpenJob(
+          curation::BuiltinRegistries(), {args->config, args->overrides, args->out});
+      const curation::JobConfig& job = opened.config;
+      spec.out_dir = opened.out_dir;
       if (spec.out_dir.empty()) {
         throw curation::ConfigError(
             {{job.file, 0, "output.dir", "no output folder: set output.dir or --out"}});

@@ -34,21 +34,17 @@
 #include "curation/core/job_resources.h"
 #include "curation/core/sequence.h"
 #include "curation/job_config.h"
+#include "curation/open_job.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
 #include "curation/stages/builtin_stages.h"
 #include "curation/svg_chart.h"
 #include "filters/reachability_map.h"
-#include "io/beat2_corpus.h"
 #include "io/error.h"
 #include "io/hash.h"
-#include "retarget/ground_contact.h"
-#include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
-#include "retarget/smplx_body_model.h"
-#include "retarget/stages/keypoint_map_path.h"
 #include "tools/ikeer/command.h"
 
 namespace {
@@ -82,13 +78,11 @@ std::unique_ptr<curation::Params> StageParams(const curation::JobConfig& job,
 struct ReachSetup {
   filters::ReachabilityOptions options;
   std::vector<std::string> keypoints = {"left_wrist", "right_wrist"};  // of the keypoint map
-  fs::path keypoint_map;
 };
 
 // robot_attributes' reach_* parameters when that stage declares them (it is the stage whose
-// cache entry we want to share), else the library defaults; the keypoint map from it or ik_init.
-ReachSetup ReadReachSetup(const curation::JobConfig& job, const curation::StageRegistry& registry,
-                          const curation::JobResources& resources) {
+// cache entry we want to share), else the library defaults.
+ReachSetup ReadReachSetup(const curation::JobConfig& job, const curation::StageRegistry& registry) {
   ReachSetup s;
   const std::unique_ptr<curation::Params> attrs = StageParams(job, registry, "robot_attributes");
   if (attrs) {
@@ -98,13 +92,6 @@ ReachSetup ReadReachSetup(const curation::JobConfig& job, const curation::StageR
     if (p.Has("reach_resolution_m")) s.options.resolution_m = p.GetDouble("reach_resolution_m");
     if (p.Has("reach_tolerance_m")) s.options.tolerance_m = p.GetDouble("reach_tolerance_m");
     if (p.Has("reach_seed")) s.options.seed = static_cast<uint64_t>(p.GetInt("reach_seed"));
-  }
-  if (attrs && attrs->Has("keypoint_map")) {
-    s.keypoint_map = retarget::ResolveKeypointMapPath(*attrs, resources, "robot_attributes");
-  } else {
-    const std::unique_ptr<curation::Params> ik = StageParams(job, registry, "ik_init");
-    Check(ik != nullptr && ik->Has("keypoint_map"), "no stage names a keypoint map");
-    s.keypoint_map = retarget::ResolveKeypointMapPath(*ik, resources, "ik_init");
   }
   return s;
 }
@@ -119,28 +106,19 @@ struct HumanTargets {
   int64_t non_finite = 0;                         // frames left out (a NaN in the motion)
 };
 
-HumanTargets ComputeHumanTargets(const curation::JobConfig& job,
-                                 const curation::StageRegistry& registry,
-                                 const curation::JobResources& resources,
-                                 const retarget::KeypointMap& map,
+// The job's own targets (load -> human_fk -> retarget_targets, with its parameters), so the
+// picture shows what the retargeting stages track.
+HumanTargets ComputeHumanTargets(const curation::OpenedJob& job, const retarget::KeypointMap& map,
                                  const std::vector<int>& keypoints, int max_sequences) {
-  io::Beat2Corpus corpus;
-  try {
-    corpus = io::Beat2Corpus::Open(job.corpus.path);
-  } catch (const Error& e) {
-    throw curation::ConfigError({{job.file, 0, "corpus.path", e.what()}});
-  }
-  const io::CorpusSelection selection{job.corpus.splits, job.corpus.speakers, job.corpus.ids,
-                                      job.corpus.exclude_ids, job.corpus.limit};
   std::vector<std::unique_ptr<curation::Stage>> stages;
-  for (const char* name : {"load", "human_fk"}) {
-    const std::unique_ptr<curation::Params> p = StageParams(job, registry, name);
+  for (const char* name : {"load", "human_fk", "retarget_targets"}) {
+    const std::unique_ptr<curation::Params> p = StageParams(job.config, job.stages, name);
     Check(p != nullptr, std::string("stage ") + name + " is not registered");
-    stages.push_back(registry.Find(name)->create(*p, resources));
+    stages.push_back(job.stages.Find(name)->create(*p, job.resources));
   }
   HumanTargets h;
   h.p_R.resize(keypoints.size());
-  for (const io::SequenceRef& ref : corpus.Select(selection)) {
+  for (const io::SequenceRef& ref : job.SelectSequences()) {
     if (static_cast<int>(h.ids.size()) >= max_sequences) break;
     curation::Sequence seq;
     seq.ref = ref;
@@ -156,22 +134,12 @@ HumanTargets ComputeHumanTargets(const curation::JobConfig& job,
       }
       if (!problem.empty()) break;
     }
-    retarget::RetargetTargets targets;
-    if (problem.empty()) {
-      try {
-        const retarget::HumanKeypoints& human = *seq.human;
-        const retarget::HumanScaling scaling = ComputeHumanScaling(map, human.skeleton());
-        const retarget::FootContacts contacts = retarget::DetectFootContacts(human);
-        targets = ComputeRetargetTargets(map, scaling, human, contacts);
-      } catch (const Error& e) {
-        problem = e.what();
-      }
-    }
     if (!problem.empty()) {
       h.skipped.push_back({{"id", ref.id}, {"reason", problem}});
       continue;
     }
     h.ids.push_back(ref.id);
+    const retarget::RetargetTargets& targets = seq.retarget->targets;
     for (int t = 0; t < targets.frames(); ++t) {
       const Eigen::Matrix3d& R_WR = targets.root_rotation(t);
       const Eigen::Vector3d& p_WR = targets.position(t, map.root());
@@ -421,12 +389,12 @@ std::string RenderSvg(const filters::ReachabilityMaps& maps,
 // ---- the command -------------------------------------------------------------------------
 
 int Run(const Args& args) {
-  curation::StageRegistry registry;
-  curation::RegisterBuiltinStages(&registry);
-  curation::LoadJobPlugins(args.job, args.overrides, &registry);
-  const curation::JobConfig job = curation::LoadJobConfig(args.job, args.overrides, registry);
-  const fs::path out =
-      args.out.empty() ? fs::path(job.output.dir) : fs::absolute(args.out).lexically_normal();
+  // The job exactly as a run opens it (plug-ins, their losses and stages included).
+  const curation::OpenedJob opened =
+      curation::OpenJob(curation::BuiltinRegistries(), {args.job, args.overrides, args.out});
+  const curation::JobConfig& job = opened.config;
+  const curation::StageRegistry& registry = opened.stages;
+  const fs::path out = opened.out_dir;
   if (out.empty()) {
     throw curation::ConfigError(
         {{job.file, 0, "output.dir", "no output folder: set output.dir or --out"}});
@@ -435,31 +403,11 @@ int Run(const Args& args) {
     throw curation::ConfigError({{job.file, 0, "robot", "the job has no robot to map"}});
   }
 
-  // The resources a run would have (curation/runner.cc): robot, body model, cache folder.
-  curation::JobResources resources;
-  resources.config_dir = job.base_dir;
-  resources.output_dir = out.string();
-  resources.cache_dir = (out / "cache").string();
-  try {
-    auto robot =
-        std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(job.robot));
-    resources.robot_hash = retarget::RobotDescriptionHash(*robot);
-    resources.robot = robot;
-  } catch (const Error& e) {
-    throw curation::ConfigError({{job.file, 0, "robot", e.what()}});
-  }
-  if (!job.body_model.empty()) {
-    try {
-      resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
-          retarget::SmplxBodyModel::Load(job.body_model));
-    } catch (const Error& e) {
-      throw curation::ConfigError({{job.file, 0, "human.body_model", e.what()}});
-    }
-  }
+  const curation::JobResources& resources = opened.resources;
   const retarget::RobotDescription& robot = *resources.robot;
 
-  const ReachSetup setup = ReadReachSetup(job, registry, resources);
-  const retarget::KeypointMap map = retarget::KeypointMap::Load(setup.keypoint_map, robot);
+  const ReachSetup setup = ReadReachSetup(job, registry);
+  const retarget::KeypointMap& map = resources.retarget->map;
   std::vector<int> keypoints;
   std::vector<std::string> effectors;
   for (const std::string& name : setup.keypoints) {
@@ -482,7 +430,7 @@ int Run(const Args& args) {
             << curation::FormatNumber(setup.options.resolution_m) << " m leaves)\n";
 
   const HumanTargets human =
-      ComputeHumanTargets(job, registry, resources, map, keypoints, std::max(0, args.sequences));
+      ComputeHumanTargets(opened, map, keypoints, std::max(0, args.sequences));
   std::vector<std::vector<bool>> inside(keypoints.size());
   std::vector<double> fraction(keypoints.size(), 0.0);
   std::vector<bool> any_outside(static_cast<size_t>(human.frames), false);
@@ -516,7 +464,7 @@ int Run(const Args& args) {
       {"robot_hash", resources.robot_hash},
       {"cache_key",
        filters::ReachabilityMaps::CacheKey(resources.robot_hash, setup.options, effectors)},
-      {"keypoint_map", setup.keypoint_map.filename().string()},
+      {"keypoint_map", fs::path(resources.retarget->keypoint_map_file).filename().string()},
       {"options",
        {{"samples", setup.options.samples},
         {"resolution_m", setup.options.resolution_m},

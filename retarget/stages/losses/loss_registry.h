@@ -15,6 +15,9 @@
 
 namespace ikeer::retarget {
 
+// The name under which the job's Extensions hold the loss registry (curation/core/extensions.h).
+inline constexpr char kLossesExtension[] = "losses";
+
 class LossRegistry {
  public:
   // Throws Error when the name is empty or taken, or the info has no factory.

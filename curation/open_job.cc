@@ -1,0 +1,89 @@
+#include "curation/open_job.h"
+
+#include <filesystem>
+
+#include "curation/core/diagnostics.h"
+#include "curation/core/plugin.h"
+#include "retarget/keypoint_map.h"
+#include "retarget/retarget_setup.h"
+#include "retarget/robot_description.h"
+#include "retarget/smplx_body_model.h"
+
+namespace ikeer::curation {
+namespace fs = std::filesystem;
+
+std::vector<io::SequenceRef> OpenedJob::SelectSequences() const {
+  if (!corpus) return {};
+  const CorpusConfig& c = config.corpus;
+  return corpus->Select({c.splits, c.speakers, c.ids, c.exclude_ids, c.limit});
+}
+
+void LoadJobPlugins(const std::string& config_file, const std::vector<std::string>& overrides,
+                    JobRegistries* registries) {
+  const std::vector<std::string> plugins = ReadPluginList(config_file, overrides);
+  if (plugins.empty()) return;
+  PluginContext context;
+  context.stages = &registries->stages;
+  context.extensions = registries->extensions.get();
+  try {
+    LoadPlugins(plugins, "", &context);
+  } catch (const Error& e) {
+    throw ConfigError({{fs::absolute(config_file).string(), 0, "plugins", e.what()}});
+  }
+}
+
+OpenedJob OpenJob(JobRegistries registries, const OpenJobOptions& options) {
+  LoadJobPlugins(options.config_file, options.overrides, &registries);
+  OpenedJob job;
+  job.config = LoadJobConfig(options.config_file, options.overrides, registries.stages,
+                             registries.extensions.get());
+  const JobConfig& c = job.config;
+  job.stages = std::move(registries.stages);
+  job.out_dir = options.out_dir.empty() ? c.output.dir
+                                        : fs::absolute(options.out_dir).lexically_normal().string();
+
+  JobResources& r = job.resources;
+  r.extensions = registries.extensions;
+  r.config_dir = c.base_dir;
+  r.output_dir = job.out_dir;
+  if (!job.out_dir.empty()) r.cache_dir = (fs::path(job.out_dir) / "cache").string();
+  if (!c.robot.empty()) {
+    std::shared_ptr<retarget::RobotDescription> robot;
+    try {
+      robot = std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(c.robot));
+      r.robot_hash = retarget::RobotDescriptionHash(*robot);
+    } catch (const Error& e) {
+      throw ConfigError({{c.file, 0, "robot", e.what()}});
+    }
+    r.robot = robot;
+    auto setup = std::make_shared<retarget::RetargetSetup>();
+    setup->keypoint_map_file = c.retarget.keypoint_map;
+    setup->contact.max_step_m = c.retarget.contact_max_step_m;
+    setup->contact.height_band_m = c.retarget.contact_height_band_m;
+    try {
+      setup->map = retarget::KeypointMap::Load(c.retarget.keypoint_map, *robot);
+    } catch (const Error& e) {
+      throw ConfigError({{c.file, 0, "retarget.keypoint_map", e.what()}});
+    }
+    r.retarget = setup;
+  }
+  if (!c.body_model.empty()) {
+    try {
+      r.body_model =
+          std::make_shared<retarget::SmplxBodyModel>(retarget::SmplxBodyModel::Load(c.body_model));
+    } catch (const Error& e) {
+      throw ConfigError({{c.file, 0, "human.body_model", e.what()}});
+    }
+  }
+  if (options.open_corpus) {
+    try {
+      job.corpus = registries.corpora->Open(c.corpus.format, c.corpus.path);
+    } catch (const Error& e) {
+      throw ConfigError({{c.file, 0, "corpus.path", e.what()}});
+    }
+    r.corpus = job.corpus;
+  }
+  return job;
+}
+
+}  // namespace ikeer::curation

@@ -1,0 +1,99 @@
+// A corpus: a folder of motion files in one format, listed into SequenceRefs before anything is
+// decoded, then loaded one sequence at a time by the `load` stage.
+//
+// Formats plug in through CorpusRegistry, keyed by the job's `corpus.format` (BEAT2 is the
+// first; AMASS and BVH come the same way). Everything after the listing is format-free: the
+// engine selects and shards SequenceRefs, `load` calls the corpus to decode one, and every
+// later stage works on the Sequence record.
+//
+//   CorpusRegistry registry;  RegisterBuiltinCorpora(&registry);
+//   std::unique_ptr<Corpus> c = registry.Open("beat2", "/data/beat_english_v2.0.0");
+//   for (const SequenceRef& r : c->Select(selection)) { SmplxMotion m = c->LoadMotion(r); }
+//
+// Thread-safety: a Corpus is immutable once opened; LoadMotion / LoadAudio are called from
+// every worker thread at once and must not modify it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/audio.h"
+#include "io/error.h"
+#include "io/sequence_ref.h"
+#include "io/smplx_motion.h"
+
+namespace ikeer::io {
+
+// Which sequences a job takes. Empty lists mean "all".
+struct CorpusSelection {
+  std::vector<std::string> splits;  // train / val / test / additional / unknown
+  // Matched against the `speaker` and `speaker_id` tags (BEAT2: "2" or "scott").
+  std::vector<std::string> speakers;
+  std::vector<std::string> ids;          // fnmatch globs on ids, any may match
+  std::vector<std::string> exclude_ids;  // fnmatch globs on ids, none may match
+  int64_t limit = 0;                     // at most this many (after the rest), 0 = no limit
+};
+
+// The motion file exists and parses, but its arrays disagree with each other or with the
+// format's layout (e.g. poses with 1906 frames, trans with 1900): the sequence is malformed,
+// not the run.
+class MotionShapeError : public Error {
+ public:
+  using Error::Error;
+};
+
+class Corpus {
+ public:
+  virtual ~Corpus() = default;
+
+  // The registry key of the format ("beat2").
+  virtual std::string format() const = 0;
+  // The folder the corpus was opened from (absolute).
+  virtual const std::string& root() const = 0;
+  // Every sequence, sorted by id.
+  virtual const std::vector<SequenceRef>& sequences() const = 0;
+  // Problems of the listing that are not one sequence's (e.g. ids a split file lists but no
+  // motion file has): reported, never silently ignored.
+  virtual std::vector<std::string> ListingProblems() const { return {}; }
+
+  // Decodes one sequence's motion. Error (unreadable: the file is named) or MotionShapeError.
+  virtual SmplxMotion LoadMotion(const SequenceRef& ref) const = 0;
+  // The sequence's audio at 16 kHz mono (resampled / downmixed if the file is not); Error if
+  // it is missing or unreadable. The default reads ref.audio_path.
+  virtual Audio LoadAudio(const SequenceRef& ref) const;
+
+  // The sequences that `selection` takes, in id order.
+  std::vector<SequenceRef> Select(const CorpusSelection& selection) const;
+};
+
+using CorpusFactory = std::function<std::unique_ptr<Corpus>(const std::string& root)>;
+
+struct CorpusInfo {
+  std::string format;  // the `corpus.format` value
+  std::string doc;     // one line for listings
+  CorpusFactory open;  // Error when the folder is not a corpus of this format
+};
+
+class CorpusRegistry {
+ public:
+  // Error when the format is registered already.
+  void Register(CorpusInfo info);
+  const CorpusInfo* Find(const std::string& format) const;
+  std::vector<std::string> Formats() const;
+  // Opens `root` as `format`; Error naming the known formats when it is not registered.
+  std::unique_ptr<Corpus> Open(const std::string& format, const std::string& root) const;
+
+ private:
+  std::map<std::string, CorpusInfo> formats_;
+};
+
+// The formats ikeer ships: beat2.
+void RegisterBuiltinCorpora(CorpusRegistry* registry);
+// A registry holding the built-ins (the one the engine and the tools use).
+const CorpusRegistry& BuiltinCorpora();
+
+}  // namespace ikeer::io
