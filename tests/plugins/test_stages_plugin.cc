@@ -134,14 +134,16 @@ class DropFrames : public Stage {
 
 extern "C" int ikeer_plugin_register(PluginContext* ctx) {
   if (ctx->abi_version != IKEER_PLUGIN_ABI_VERSION) return 1;
-  ctx->stages->Register(
-      {"synthetic_retarget",
-       "test plug-in: a deterministic fake robot trajectory",
-       ParamDecls()
-           .Int("joints", 29, 1, 64, "number of joint angles to make")
-           .Int("delay_ms", 0, 0, 10000, "sleep per sequence (kill tests)"),
-       [](const Params& p, const JobResources&) { return std::make_unique<SyntheticRetarget>(p); },
-       {"human_fk"}});
+  StageInfo synthetic{
+      "synthetic_retarget",
+      "test plug-in: a deterministic fake robot trajectory",
+      ParamDecls()
+          .Int("joints", 29, 1, 64, "number of joint angles to make")
+          .Int("delay_ms", 0, 0, 10000, "sleep per sequence (kill tests)"),
+      [](const Params& p, const JobResources&) { return std::make_unique<SyntheticRetarget>(p); },
+      {"human_fk"}};
+  synthetic.makes_products = {"trajectory"};  // curation/core/products.h
+  ctx->stages->Register(std::move(synthetic));
   ctx->stages->Register(
       {"drop_by_id", "test plug-in: drop sequences whose id matches a glob",
        ParamDecls().String("pattern", "", "fnmatch glob on the sequence id"),

@@ -196,8 +196,9 @@ TEST(WorkspaceTest, ExtremeTolerancesGiveNoneAndAllOutside) {
     const fs::path job = testing::WriteTestJob(
         scratch.path(), Corpus(),
         testing::DefaultTestStages() +
-            "  - stage: robot_attributes\n    needs: [synthetic_retarget]\n    params: " + params +
-            "\n");
+            "  - stage: retarget_targets\n    needs: [synthetic_retarget]\n"
+            "  - stage: robot_attributes\n    needs: [retarget_targets]\n    params: " +
+            params + "\n");
     const fs::path out = scratch / ("out" + std::to_string(static_cast<int>(expected)));
     RunWorkspace(job, out, "--sequences 1");
     const json w = json::parse(ReadTextFile(out / "workspace/workspace.json"));
