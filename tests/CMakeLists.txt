@@ -70,3 +70,23 @@ add_test(NAME slurm_cluster
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh
                  $<TARGET_FILE:ikeer> ${PROJECT_SOURCE_DIR} ${IKEER_PYTHON})
 set_tests_properties(slurm_cluster PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+
+# The trainer's side (tests/python, package python/ikeer_data): one fixture run of the shipped
+# demo job on a short demo corpus, shared by the Python tests (ctest fixture), with Debian's
+# python3-numpy and python3-torch. Each test script exits non-zero on failure.
+set(IKEER_PY_FIXTURE ${CMAKE_CURRENT_BINARY_DIR}/python_fixture)
+add_test(NAME python_fixture
+         COMMAND ${IKEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/make_fixture.py
+                 $<TARGET_FILE:ikeer> ${PROJECT_SOURCE_DIR} ${IKEER_PY_FIXTURE})
+set_tests_properties(python_fixture PROPERTIES FIXTURES_SETUP ikeer_python_run TIMEOUT 600)
+add_test(NAME python_windows_test
+         COMMAND ${IKEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/windows_test.py)
+set_tests_properties(python_windows_test PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+foreach(script shard_dataset_test train_smoke_test)
+  add_test(NAME python_${script}
+           COMMAND ${IKEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/${script}.py
+                   ${IKEER_PY_FIXTURE})
+  set_tests_properties(python_${script} PROPERTIES FIXTURES_REQUIRED ikeer_python_run
+                       TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
+endforeach()
