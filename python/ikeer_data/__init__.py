@@ -20,3 +20,10 @@ from .stats import compute_stats, corpus_stats, denormalize, normalize
 from .windows import ALL_FIELDS, frame_sample, window_starts
 
 __version__ = "0.1.0"
+__all__ = [
+    "ALL_FIELDS", "DEFAULT_FIELDS", "HAVE_TORCH", "RobotLimits", "ShardDataset", "ShardIndex",
+    "available_splits", "batches", "compute_stats", "corpus_stats", "decode_wav", "denormalize",
+    "frame_sample", "iter_samples", "load_index", "matrix_to_quat_xyzw", "matrix_to_rot6d",
+    "motion_to_trajectory", "normalize", "quat_xyzw_to_matrix", "rot6d_to_matrix",
+    "split_member_name", "split_motion", "window_starts",
+]

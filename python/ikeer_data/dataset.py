@@ -16,8 +16,8 @@ Contract (what the tests check):
     (seed, e), and reader r of R takes shards r, r + R, r + 2R, ... of it; a reader with no
     shard yields nothing (a warning says so), so keep shards <= readers small enough;
   - windows are shuffled within a reader by a buffer of `shuffle_buffer` windows drawn from
-    (seed, e, r): the same seed, epoch, readers and files give the same windows in the same
-    order, whatever the machine;
+    (seed, e, r) (numpy's PCG64): the same seed, epoch, readers and files give the same windows
+    in the same order on any machine with the same numpy;
   - windows come from one sample each (see windows.py): they never cross a sample's ends, and
     each carries `__key__` (the sample), `__url__` (its shard), `start` (frame in the sample),
     `frame_offset` / `time_offset_s` (in the source sequence).
@@ -39,7 +39,7 @@ _torch = None
 if os.environ.get("IKEER_DATA_NO_TORCH", "") in ("", "0"):
     try:
         import torch as _torch  # noqa: F401
-        import torch.utils.data  # noqa: F401
+        import torch.utils.data  # noqa: F401 - makes _torch.utils.data available
     except ImportError:
         _torch = None
 
@@ -50,9 +50,18 @@ DEFAULT_FIELDS = ("motion", "mel", "audio", "contacts")
 
 
 def _distributed_rank() -> Tuple[int, int]:
+    """torch.distributed's rank and world size when initialised, else the RANK / WORLD_SIZE
+    environment variables torchrun and Slurm launchers set (webdataset reads the same), else
+    (0, 1)."""
     if HAVE_TORCH and _torch.distributed.is_available() and _torch.distributed.is_initialized():
         return _torch.distributed.get_rank(), _torch.distributed.get_world_size()
-    return 0, 1
+    try:
+        rank, world = int(os.environ["RANK"]), int(os.environ["WORLD_SIZE"])
+    except (KeyError, ValueError):
+        return 0, 1
+    if not 0 <= rank < world:
+        raise ValueError(f"RANK={rank} is not in [0, WORLD_SIZE={world})")
+    return rank, world
 
 
 def _worker() -> Tuple[int, int]:
@@ -70,7 +79,9 @@ class ShardDataset(_Base):
       of an index file.
     fields: any of motion, dof, root_pos, root_quat, contacts, mel (per frame) and audio (the
       window's raw 16 kHz span); see windows.py for the alignment.
-    rank / world_size: default torch.distributed's when it is initialised, else 0 / 1.
+    rank / world_size: default torch.distributed's when it is initialised, else the RANK and
+      WORLD_SIZE environment variables, else 0 / 1 -- read here, in the main process, so
+      DataLoader workers started by spawn see them too.
     worker_id / num_workers: default the DataLoader worker's (torch), else 0 / 1; set them to
       split the shards among processes of your own.
     """
@@ -110,21 +121,23 @@ class ShardDataset(_Base):
         self.seed = int(seed)
         self.shuffle_buffer = int(shuffle_buffer)
         self.epoch = 0
-        self._rank = rank
-        self._world_size = world_size
+        if rank is None:
+            rank, world_size = _distributed_rank()
+        self.rank, self.world_size = int(rank), int(world_size)
         self._worker_id = worker_id
         self._num_workers = num_workers
         self._members = members_for(self.fields)
 
     def set_epoch(self, epoch: int) -> None:
         """Chooses the epoch whose order the next iteration follows (call before each epoch,
-        as with DistributedSampler; DataLoader workers see it when they start)."""
+        as with DistributedSampler). DataLoader workers get a copy of the dataset when they
+        start, so leave `persistent_workers` False (the default): persistent workers keep the
+        epoch they started with."""
         self.epoch = int(epoch)
 
     def reader(self) -> Tuple[int, int]:
-        """(this reader's number, number of readers) = (rank * workers + worker, world * workers)."""
-        rank, world = ((self._rank, self._world_size) if self._rank is not None
-                       else _distributed_rank())
+        """(this reader, readers) = (rank * workers + worker, world_size * workers)."""
+        rank, world = self.rank, self.world_size
         worker, workers = ((self._worker_id, self._num_workers) if self._worker_id is not None
                            else _worker())
         return rank * workers + worker, world * workers

@@ -4,7 +4,7 @@ Computed over every frame of every sample of a split (not over windows, so they 
 window_s / hop_s), in float64, by merging per-sample moments (Chan et al.), shards in index
 order: the result is the same on every machine. std is the population std (divide by N).
 
-Cached as JSON, once per split and field set, in `OUT/cache/ikeer_data/stats-{split}.json`
+Cached as JSON, once per split (every field asked for), in `OUT/cache/ikeer_data/stats-{split}.json`
 (or under $XDG_CACHE_HOME/ikeer_data/ when the run folder is read-only). The cache records a
 fingerprint of the index and of every shard's size and modification time, and is recomputed
 when they change.
@@ -24,9 +24,9 @@ from .windows import FRAME_FIELDS
 STATS_VERSION = 1
 
 
-def _fingerprint(index, fields) -> str:
+def _fingerprint(index) -> str:
     h = hashlib.sha256()
-    h.update(f"ikeer_data-stats-v{STATS_VERSION}\n{','.join(fields)}\n".encode())
+    h.update(f"ikeer_data-stats-v{STATS_VERSION}\n".encode())
     with open(index.path, "rb") as f:
         h.update(f.read())
     for s in index.shards:
@@ -83,13 +83,26 @@ def compute_stats(root_or_index: str, split: Optional[str] = "train",
     return out
 
 
+def _to_json(stats):
+    return {k: {"mean": v["mean"].tolist(), "std": v["std"].tolist(), "frames": v["frames"]}
+            for k, v in stats.items()}
+
+
+def _from_json(doc):
+    return {k: {"mean": np.array(v["mean"], dtype=np.float64),
+                "std": np.array(v["std"], dtype=np.float64), "frames": int(v["frames"])}
+            for k, v in doc.items()}
+
+
 def corpus_stats(root_or_index: str, split: Optional[str] = "train",
                  fields: Sequence[str] = ("motion",), cache: bool = True
                  ) -> Dict[str, Dict[str, object]]:
-    """compute_stats, cached (see the module doc); `cache=False` always recomputes."""
+    """compute_stats, cached (see the module doc); `cache=False` always recomputes. One cache
+    file per split holds every field asked for so far; only missing fields are computed."""
     fields = tuple(fields)
     index = load_index(root_or_index, split)
-    fp = _fingerprint(index, fields)
+    fp = _fingerprint(index)
+    cached = {}
     if cache:
         for path in _cache_paths(index):
             try:
@@ -98,26 +111,33 @@ def corpus_stats(root_or_index: str, split: Optional[str] = "train",
             except (OSError, ValueError):
                 continue
             if doc.get("fingerprint") == fp:
-                return {k: {"mean": np.array(v["mean"], dtype=np.float64),
-                            "std": np.array(v["std"], dtype=np.float64),
-                            "frames": int(v["frames"])} for k, v in doc["fields"].items()}
-    stats = compute_stats(index.path, index.split, fields)
-    if cache:
-        doc = {"fingerprint": fp, "split": index.split, "index": os.path.basename(index.path),
-               "fields": {k: {"mean": v["mean"].tolist(), "std": v["std"].tolist(),
-                              "frames": v["frames"]} for k, v in stats.items()}}
-        for path in _cache_paths(index):
-            try:
-                os.makedirs(os.path.dirname(path), exist_ok=True)
-                tmp = f"{path}.tmp{os.getpid()}"
-                with open(tmp, "w") as f:
-                    json.dump(doc, f, indent=1)
-                    f.write("\n")
-                os.replace(tmp, path)  # atomic: a reader never sees half a file
+                cached = _from_json(doc.get("fields", {}))
                 break
+    missing = [f for f in fields if f not in cached]
+    if missing:
+        cached.update(compute_stats(index.path, index.split, missing))
+        if cache:
+            _write_cache(index, fp, cached)
+    return {f: cached[f] for f in fields}
+
+
+def _write_cache(index, fp, stats) -> None:
+    doc = {"fingerprint": fp, "split": index.split, "index": os.path.basename(index.path),
+           "fields": _to_json(stats)}
+    for path in _cache_paths(index):
+        tmp = f"{path}.tmp{os.getpid()}"
+        try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            with open(tmp, "w") as f:
+                json.dump(doc, f, indent=1)
+                f.write("\n")
+            os.replace(tmp, path)  # atomic: a reader never sees half a file
+            return
+        except OSError:
+            try:
+                os.remove(tmp)
             except OSError:
-                continue
-    return stats
+                pass
 
 
 def normalize(x, stats_field: Dict[str, object], eps: float = 1e-6):

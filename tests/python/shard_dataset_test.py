@@ -341,12 +341,16 @@ class ShardDatasetTest(unittest.TestCase):
             shard = load_json(os.path.join(run, "train.index.json"))["shardlist"][0]["url"]
             os.utime(os.path.join(run, shard), ns=(1, 1))
             calls = []
-            ikeer_data.stats.compute_stats = lambda *a, **k: calls.append(1) or real(*a, **k)
+            ikeer_data.stats.compute_stats = lambda r, s, f: calls.append(list(f)) or real(r, s, f)
             try:
                 ikeer_data.corpus_stats(run, "train", ("motion", "mel"))
+                # A new field is computed alone and joins the same cache.
+                dof = ikeer_data.corpus_stats(run, "train", ("dof", "motion"))
+                ikeer_data.corpus_stats(run, "train", ("mel", "dof"))
             finally:
                 ikeer_data.stats.compute_stats = real
-            self.assertEqual(calls, [1])
+            self.assertEqual(calls, [["motion", "mel"], ["dof"]])
+            np.testing.assert_allclose(dof["dof"]["std"], allm[:, 6:35].std(0), rtol=1e-8)
             # The command line prints the same numbers.
             out = subprocess.run([sys.executable, "-m", "ikeer_data", "stats", run],
                                  env=dict(os.environ, PYTHONPATH=os.path.join(SRC, "python")),

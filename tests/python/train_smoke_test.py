@@ -16,7 +16,6 @@ torch DataLoader with 2 workers. Checked:
     train_smoke_test.py FIXTURE_DIR
 """
 
-import json
 import os
 import sys
 import time

@@ -139,6 +139,30 @@ class WindowsTest(unittest.TestCase):
                 ids += list(zip(b["__key__"], b["start"].tolist()))
             self.assertEqual(sorted(ids), self.expected(W, H), workers)
 
+    def test_rank_from_the_environment_survives_spawned_workers(self):
+        def ids_of(loader):
+            return sorted((k, s) for b in loader for k, s in zip(b["__key__"], b["start"].tolist()))
+        old = {k: os.environ.get(k) for k in ("RANK", "WORLD_SIZE")}
+        try:
+            got = []
+            for rank in (0, 1):
+                os.environ.update(RANK=str(rank), WORLD_SIZE="2")
+                ds = ShardDataset(self.tmp, "train", 1.0, 0.5, fields=("motion",), seed=4)
+                self.assertEqual((ds.rank, ds.world_size), (rank, 2))
+                os.environ.pop("RANK")  # the workers must not need it
+                mine = ids_of(torch.utils.data.DataLoader(ds, batch_size=4, num_workers=1,
+                                                          multiprocessing_context="spawn"))
+                inline = sorted((w["__key__"], w["start"]) for w in ds)
+                self.assertEqual(mine, inline)
+                got += mine
+            self.assertEqual(sorted(got), self.expected(30, 15))
+        finally:
+            for k, v in old.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+
     def test_more_readers_than_shards_warns_and_still_covers(self):
         ids = []
         with self.assertWarnsRegex(UserWarning, "6 readers for 5 shards"):
