@@ -73,7 +73,8 @@ def _worker() -> Tuple[int, int]:
 
 
 class ShardDataset(_Base):
-    """Windows of `window_s` seconds every `hop_s` seconds of every sample of a split.
+    """Windows of `window_s` seconds every `hop_s` seconds (default: window_s, no overlap) of
+    every sample of a split.
 
     root_or_index: a run's output folder (then `split` picks `{split}.index.json`) or the path
       of an index file.

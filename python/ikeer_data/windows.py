@@ -71,6 +71,9 @@ class SampleWindows:
         self.frame_offset = int(meta.get("frame_offset", 0))
         self.window = frames_of(window_s, self.fps)
         self.hop = frames_of(hop_s, self.fps)
+        if self.window < 1 or self.hop < 1:
+            raise ValueError(f"{where}: window_s {window_s} / hop_s {hop_s} are "
+                             f"{self.window} / {self.hop} frames at {self.fps} fps (need >= 1)")
         self.arrays = {}
         for f in fields:
             if f == AUDIO_FIELD:
