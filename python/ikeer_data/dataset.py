@@ -14,10 +14,11 @@ Contract (what the tests check):
     one DataLoader worker of one torch.distributed rank (or the process itself);
   - shards, not windows, are split: epoch e's shard order is a permutation drawn from
     (seed, e), and reader r of R takes shards r, r + R, r + 2R, ... of it; a reader with no
-    shard yields nothing (a warning says so), so keep shards <= readers small enough;
-  - windows are shuffled within a reader by a buffer of `shuffle_buffer` windows drawn from
-    (seed, e, r) (numpy's PCG64): the same seed, epoch, readers and files give the same windows
-    in the same order on any machine with the same numpy;
+    shard yields nothing (a warning says so), so write at least as many shards as readers;
+  - windows are shuffled within a reader by a buffer of `shuffle_buffer` windows (larger than
+    the windows of a few samples mixes better) drawn from (seed, e, r) (numpy's PCG64): the
+    same seed, epoch, readers and files give the same windows in the same order on any machine
+    with the same numpy;
   - windows come from one sample each (see windows.py): they never cross a sample's ends, and
     each carries `__key__` (the sample), `__url__` (its shard), `start` (frame in the sample),
     `frame_offset` / `time_offset_s` (in the source sequence).
@@ -103,6 +104,8 @@ class ShardDataset(_Base):
         hop_s = window_s if hop_s is None else hop_s
         if not window_s > 0 or not hop_s > 0:
             raise ValueError(f"window_s ({window_s}) and hop_s ({hop_s}) must be positive")
+        if int(seed) < 0:
+            raise ValueError(f"seed ({seed}) must be >= 0")
         if shuffle_buffer < 1:
             raise ValueError(f"shuffle_buffer ({shuffle_buffer}) must be at least 1")
         if (rank is None) != (world_size is None):
