@@ -88,6 +88,17 @@ ikeer_add_module(ikeer_stages DIRS retarget/stages filters curation/stages
                  DEPS ikeer_curation_core ikeer_retarget ikeer_io)
 ikeer_add_module(ikeer_curation DIRS curation EXCLUDE curation/core curation/stages
                  DEPS ikeer_curation_core ikeer_io)
+# The browser viewer's markup, style and script (curation/view/viewer.*), compiled in as strings.
+set(viewer_assets html css js)
+foreach(kind ${viewer_assets})
+  set(asset ${CMAKE_CURRENT_SOURCE_DIR}/curation/view/viewer.${kind})
+  string(TOUPPER ${kind} KIND)
+  file(READ ${asset} IKEER_VIEWER_${KIND})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${asset})
+endforeach()
+configure_file(curation/view/viewer_assets.cc.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cc
+               @ONLY)
+target_sources(ikeer_curation PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cc)
 
 # ikeer_link_whole(TARGET): link every first-party archive whole into an executable, so a
 # plug-in (dlopen'ed, resolving against the executable) may call any public function, not

@@ -6,96 +6,26 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <system_error>
 #include <tuple>
 
+#include "curation/report_inputs.h"
+#include "curation/report_sequence_plots.h"
+#include "curation/report_statistics.h"
 #include "curation/run_layout.h"
 #include "curation/svg_chart.h"
+#include "curation/view/view_data.h"
 #include "io/error.h"
+#include "retarget/robot_description.h"
 
 namespace ikeer::curation {
 namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-// ---------------------------------------------------------------------------------------------
-// Reading
-
-json ReadJsonFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  try {
-    return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throw Error(path.string() + ": malformed JSON: " + e.what());
-  }
-}
-
-void CheckRow(const json& row, const std::string& where) {
-  if (!row.is_object()) throw Error(where + ": expected a JSON object per line");
-  if (!row.contains("id") || !row["id"].is_string()) {
-    throw Error(where + ": row has no string \"id\"");
-  }
-  if (!row.contains("metrics")) return;
-  const json& metrics = row["metrics"];
-  if (!metrics.is_object()) throw Error(where + ": \"metrics\" is not an object");
-  for (const auto& [stage, values] : metrics.items()) {
-    if (!values.is_object()) {
-      throw Error(where + ": metrics." + stage + " is not an object of metric values");
-    }
-  }
-}
-
-std::vector<json> ReadJsonl(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open (run `ikeer merge` on the folder first?)");
-  std::vector<json> rows;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::string where = path.string() + ":" + std::to_string(number);
-    json row;
-    try {
-      row = json::parse(line);
-    } catch (const json::parse_error& e) {
-      throw Error(where + ": malformed JSON line: " + e.what());
-    }
-    CheckRow(row, where);
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
-// Checked reads of stats.json: a missing member counts as 0 (older or partial stats), a member
-// of the wrong type is an error naming it.
-const json& Member(const json& obj, const std::string& key) {
-  static const json kNull;
-  if (!obj.is_object()) return kNull;
-  auto it = obj.find(key);
-  return it == obj.end() ? kNull : *it;
-}
-
-double AsNumber(const json& v, const std::string& where) {
-  if (v.is_null()) return 0;
-  if (!v.is_number()) throw Error(where + ": expected a number, got " + v.dump());
-  return v.get<double>();
-}
-
-int64_t AsCount(const json& v, const std::string& where) {
-  return static_cast<int64_t>(std::llround(AsNumber(v, where)));
-}
-
-std::string AsString(const json& v) {
-  if (v.is_string()) return v.get<std::string>();
-  if (v.is_null()) return "";
-  return v.dump();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Page pieces
@@ -140,14 +70,6 @@ const char* const kNaExplanation =
     "NaN: the metric is not defined for the sequence (e.g. skating when the feet are never in "
     "contact); counted apart, never as 0";
 
-struct MetricValues {
-  std::string stage, metric;
-  std::vector<std::pair<double, std::string>> values;  // (value, sequence id)
-  int64_t nulls = 0;
-  int64_t absent = 0;  // kept rows without this metric (the stage did not report it)
-  std::string full() const { return stage + "." + metric; }
-};
-
 class Page {
  public:
   Page(const ReportInputs& in, const ReportOptions& opt, const fs::path& page_dir)
@@ -161,15 +83,29 @@ class Page {
     reports_href_ =
         UrlPath(rel.empty() ? (out / "reports").generic_string() : rel.generic_string());
     stats_path_ = (in.out_dir / "stats.json").string();
+    // The viewer page, when there is one: every kept sequence links to its first sample there.
+    const fs::path view = opt.view_page.empty() ? in.out_dir / "view.html" : opt.view_page;
+    if (fs::is_regular_file(view, ec)) {
+      fs::path v = fs::weakly_canonical(fs::absolute(view), ec);
+      if (ec) v = fs::absolute(view).lexically_normal();
+      const fs::path rel_view = v.lexically_relative(dir);
+      view_href_ = UrlPath(rel_view.empty() ? v.generic_string() : rel_view.generic_string());
+      for (const auto& [row, sample] : view::ManifestSamples(in.manifest)) {
+        first_sample_.emplace((*row)["id"].get<std::string>(),
+                              sample->value("key", (*row)["id"].get<std::string>()));
+      }
+    }
   }
 
   std::string Render() {
     CheckSections();
-    CollectMetrics();
+    metrics_ = CollectMetrics(in_);
+    const std::string sequences = Sequences();
     std::string body;
     body += Header();
     body += Funnel();
     body += Reasons();
+    body += sequences;
     body += Metrics();
     body += Worst();
     body += Workspace();
@@ -197,7 +133,8 @@ class Page {
   std::string Where(const std::string& key) const { return stats_path_ + ": " + key; }
 
   void CheckSections() const {
-    std::set<std::string> ids = {"summary", "funnel", "reasons", "metrics", "worst", "workspace"};
+    std::set<std::string> ids = {"summary", "funnel",    "reasons",  "metrics",
+                                 "worst",   "workspace", "sequences"};
     for (const ReportSection& s : opt_.extra_sections) {
       const bool valid = !s.id.empty() && std::all_of(s.id.begin(), s.id.end(), [](char c) {
         return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
@@ -222,7 +159,53 @@ class Page {
       return "<span class=\"id\" title=\"no report file\">" + EscapeXml(id) + "</span>";
     }
     return "<a class=\"id\" href=\"" + EscapeXml(reports_href_ + "/" + UrlPath(id + ".json")) +
-           "\">" + EscapeXml(id) + "</a>";
+           "\">" + EscapeXml(id) + "</a>" + ViewLink(id);
+  }
+
+  // "▶" to the sequence's first sample in the viewer page ("" without a page or a sample).
+  std::string ViewLink(const std::string& id) const {
+    auto it = first_sample_.find(id);
+    if (it == first_sample_.end()) return "";
+    return " <a class=\"view\" title=\"play in the viewer\" href=\"" +
+           EscapeXml(SampleHref(it->second)) + "\">&#9654;</a>";
+  }
+  std::string SampleHref(const std::string& key) const {
+    return view_href_ + "#sample=" + UrlPath(key);
+  }
+
+  // Per-sample time plots when the run has few samples (ReportOptions::sequence_plots_max);
+  // sets plots_shown_ so Metrics() lists values instead of drawing one-bar histograms.
+  std::string Sequences() {
+    const auto samples = view::ManifestSamples(in_.manifest);
+    if (samples.empty() || static_cast<int>(samples.size()) > opt_.sequence_plots_max) return "";
+    std::string h = "<section id=\"sequences\"><h2>Sequences over time</h2>\n";
+    std::shared_ptr<const retarget::RobotDescription> robot = opt_.robot;
+    if (!robot) {
+      const std::string yaml = AsString(Member(Member(in_.run, "config"), "robot"));
+      try {
+        Check(!yaml.empty(), "run.json records no robot");
+        robot = std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(yaml));
+      } catch (const Error& e) {
+        return h + "<p class=\"na\">No time plots: " + EscapeXml(e.what()) + "</p></section>\n";
+      }
+    }
+    const view::ViewRobot frames = view::RobotFromCapsules(robot->model, {}, "");
+    h += "<p>Per kept sample: E_m (the upper-body links' motion energy) and E_a (the speech's "
+         "log-mel energy), both z-normalised; the sole heights of the feet (shaded: in contact); "
+         "and the source sequence with its kept pieces (green; dark: this sample) and the ranges "
+         "cut away (red, with the stage/reason).</p>\n<div class=\"plots\">\n";
+    for (const auto& [row, sample] : samples) {
+      try {
+        const view::ViewSample s = view::LoadViewSample(in_.out_dir, *row, *sample, *robot, frames);
+        h += "<figure class=\"sequence\">" +
+             SequenceTimePlotSvg(s, view_href_.empty() ? "" : SampleHref(s.key)) + "</figure>\n";
+        plots_shown_ = true;
+      } catch (const Error& e) {
+        h += "<p class=\"na\">" + EscapeXml(sample->value("key", "")) + ": " + EscapeXml(e.what()) +
+             "</p>\n";
+      }
+    }
+    return h + "</div>\n</section>\n";
   }
 
   std::string Header() const {
@@ -282,11 +265,14 @@ class Page {
     h += ". <b>Worst</b> means the highest value, except for metrics whose name contains "
          "\"ncc\", \"align\" or \"diversity\" (higher is better), where it means the lowest; "
          "ties are listed by id. Sequence ids link to their reports (reports/&lt;id&gt;.json) "
-         "when the run wrote them.</p>\n";
+         "when the run wrote them";
+    if (!view_href_.empty()) h += ", and &#9654; plays the sequence in the viewer page";
+    h += ".</p>\n";
 
     h += "<nav><a href=\"#funnel\">Stage funnel</a> · <a href=\"#reasons\">Drop and fail "
          "reasons</a> · <a href=\"#metrics\">Metric distributions</a> · <a href=\"#worst\">Worst "
          "sequences</a>";
+    if (plots_shown_) h += " · <a href=\"#sequences\">Sequences over time</a>";
     if (HasWorkspace()) h += " · <a href=\"#workspace\">Workspace</a>";
     for (const ReportSection& s : opt_.extra_sections) {
       h += " · <a href=\"#" + s.id + "\">" + EscapeXml(s.title) + "</a>";
@@ -515,40 +501,6 @@ class Page {
            items + "</ul></div>\n";
   }
 
-  void CollectMetrics() {
-    // Stages in pipeline order (as stats.json lists them), unknown stages after, by name.
-    std::map<std::string, size_t> rank;
-    const json& stages = Member(in_.stats, "stages");
-    if (stages.is_array()) {
-      for (const json& s : stages) rank.emplace(AsString(Member(s, "stage")), rank.size());
-    }
-    std::map<std::tuple<size_t, std::string, std::string>, MetricValues> by_key;
-    for (const json& row : in_.manifest) {
-      const json& metrics = Member(row, "metrics");
-      if (!metrics.is_object()) continue;
-      const std::string id = row["id"].get<std::string>();
-      for (const auto& [stage, values] : metrics.items()) {
-        const auto r = rank.count(stage) ? rank.at(stage) : rank.size();
-        for (const auto& [name, v] : values.items()) {
-          if (!v.is_number() && !v.is_null()) continue;  // not a numeric metric
-          MetricValues& m = by_key[{r, stage, name}];
-          m.stage = stage;
-          m.metric = name;
-          if (v.is_null()) {
-            ++m.nulls;
-          } else {
-            m.values.emplace_back(v.get<double>(), id);
-          }
-        }
-      }
-    }
-    for (auto& [key, m] : by_key) {
-      m.absent = static_cast<int64_t>(in_.manifest.size()) - static_cast<int64_t>(m.values.size()) -
-                 m.nulls;
-      metrics_.push_back(std::move(m));
-    }
-  }
-
   std::string Metrics() const {
     std::string h = "<section id=\"metrics\"><h2>Metric distributions (kept sequences)</h2>\n";
     if (metrics_.empty()) {
@@ -569,8 +521,18 @@ class Page {
       } else {
         const size_t n = v.size();
         const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-        const int bins = opt_.histogram_bins > 0 ? opt_.histogram_bins : AutoBinCount(n);
-        h += HistogramSvg(MakeHistogram(v, bins), m.full());
+        if (plots_shown_) {
+          // Few samples: their values, not a histogram of one or two bars.
+          h += "<table class=\"values\"><caption>" + EscapeXml(m.full()) + "</caption>";
+          for (const auto& [x, id] : m.values) {
+            h += "<tr><td>" + EscapeXml(id) + "</td><td class=\"num\">" +
+                 EscapeXml(FormatNumber(x)) + "</td></tr>";
+          }
+          h += "</table>";
+        } else {
+          const int bins = opt_.histogram_bins > 0 ? opt_.histogram_bins : AutoBinCount(n);
+          h += HistogramSvg(MakeHistogram(v, bins), m.full());
+        }
         caption += " · min " + FormatNumber(v.front()) + " · median " + FormatNumber(median) +
                    " · max " + FormatNumber(v.back());
       }
@@ -593,13 +555,7 @@ class Page {
     for (size_t i = 0; i < metrics_.size(); ++i) {
       const MetricValues& m = metrics_[i];
       const bool lowest = HigherIsBetter(m.metric);
-      std::vector<const std::pair<double, std::string>*> ranked;
-      for (const auto& p : m.values) ranked.push_back(&p);
-      std::sort(ranked.begin(), ranked.end(), [lowest](const auto* a, const auto* b) {
-        if (a->first != b->first) return lowest ? a->first < b->first : a->first > b->first;
-        return a->second < b->second;
-      });
-      ranked.resize(std::min(ranked.size(), static_cast<size_t>(std::max(0, opt_.worst_count))));
+      const auto ranked = WorstValues(m, opt_.worst_count);
       std::string list = "<ol class=\"worst\">";
       for (const auto* p : ranked) {
         list += "<li>" + SequenceLink(p->second) + " <span class=\"value\">" +
@@ -687,6 +643,9 @@ class Page {
            ".grid{display:flex;flex-wrap:wrap;gap:10px}"
            "figure.metric{margin:0;border:1px solid #e3e3e3;padding:6px;width:300px}\n"
            "figcaption{font-size:.85em;color:#444}.na{color:#a93226}\n"
+           "figure.sequence{margin:0}.plots{display:flex;flex-wrap:wrap;gap:8px}"
+           "table.values{font-size:.85em;margin:0}table.values caption{text-align:left}"
+           "a.view{text-decoration:none}\n"
            "figure.workspace{margin:.6em 0}figure.workspace svg{max-width:100%;height:auto}\n"
            "pre{background:#f6f6f6;padding:.6em;overflow:auto;max-height:30em}\n"
            "footer{margin-top:2em;color:#777;font-size:.85em}\n"
@@ -697,65 +656,13 @@ class Page {
   const ReportOptions& opt_;
   std::string reports_href_;
   std::string stats_path_;
+  std::string view_href_;                            // "" = no viewer page
+  std::map<std::string, std::string> first_sample_;  // sequence id -> its first sample's key
+  bool plots_shown_ = false;
   std::vector<MetricValues> metrics_;
 };
 
 }  // namespace
-
-bool HigherIsBetter(const std::string& metric) {
-  std::string lower = metric;
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (const char* word : {"ncc", "align", "diversity"}) {
-    if (lower.find(word) != std::string::npos) return true;
-  }
-  return false;
-}
-
-ReportInputs LoadReportInputs(const fs::path& out_dir) {
-  const RunLayout layout{out_dir};
-  std::error_code ec;
-  if (!fs::is_directory(out_dir, ec)) throw Error(out_dir.string() + ": no such folder");
-  if (!fs::exists(layout.run_json(), ec)) {
-    throw Error(out_dir.string() + ": not a run folder (no run.json)");
-  }
-  ReportInputs in;
-  in.out_dir = out_dir;
-  in.run = ReadJsonFile(layout.run_json());
-  if (!in.run.is_object()) throw Error(layout.run_json().string() + ": expected a JSON object");
-  const fs::path stats = out_dir / "stats.json";
-  if (!fs::exists(stats, ec)) {
-    throw Error(stats.string() + ": missing (run `ikeer merge " + out_dir.string() + "` first)");
-  }
-  in.stats = ReadJsonFile(stats);
-  if (!in.stats.is_object()) throw Error(stats.string() + ": expected a JSON object");
-  in.manifest = ReadJsonl(out_dir / "manifest.jsonl");
-  in.rejected = ReadJsonl(out_dir / "rejected.jsonl");
-  // `ikeer workspace` outputs, when the folder has them.
-  const fs::path svg = out_dir / "workspace" / "workspace.svg";
-  if (fs::exists(svg, ec)) {
-    std::ifstream f(svg, std::ios::binary);
-    if (!f) throw Error(svg.string() + ": cannot open");
-    std::stringstream ss;
-    ss << f.rdbuf();
-    std::string text = ss.str();
-    // Inline: drop an XML declaration or comments before the element; the page stays
-    // well-formed only if the file is exactly one <svg> element.
-    const size_t begin = text.find("<svg");
-    const size_t end = text.rfind("</svg>");
-    if (begin == std::string::npos || end == std::string::npos || end < begin ||
-        text.find_first_not_of(" \t\r\n", end + 6) != std::string::npos) {
-      throw Error(svg.string() + ": not an <svg> element");
-    }
-    in.workspace_svg = text.substr(begin, end + 6 - begin);
-  }
-  const fs::path ws_json = out_dir / "workspace" / "workspace.json";
-  if (fs::exists(ws_json, ec)) {
-    in.workspace = ReadJsonFile(ws_json);
-    if (!in.workspace.is_object()) throw Error(ws_json.string() + ": expected a JSON object");
-  }
-  return in;
-}
 
 std::string RenderHtmlReport(const ReportInputs& inputs, const ReportOptions& options,
                              const fs::path& page_dir) {

@@ -4,11 +4,14 @@
 //
 //   run.json, stats.json, manifest.jsonl, rejected.jsonl  (required)
 //   reports/<id>.json                                      (linked to when present)
+//   view.html                                              (`ikeer view`; sequences link to it)
+//   shards/*.tar                                           (per-sample time plots, few samples)
 //   workspace/workspace.svg, workspace/workspace.json      (`ikeer workspace`; shown when present)
 //
 // Sections: header with totals and an "incomplete run" banner; the stage funnel (SVG bars and
 // a table with counts and time per stage); drop/fail reasons with example sequences; one
-// histogram per numeric metric of the kept sequences; the worst kept sequences per metric;
+// histogram per numeric metric of the kept sequences (with few samples: a time plot per sample
+// and a table of their metrics instead); the worst kept sequences per metric;
 // the robot's workspace (the picture inline, the fraction of human wrist targets outside the
 // reachability maps per wrist) when the folder has one; then any extra sections the caller
 // passes in (e.g. `ikeer eval` adds its own).
@@ -30,9 +33,17 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "curation/report_inputs.h"
+#include "curation/report_statistics.h"
+
+namespace ikeer::retarget {
+struct RobotDescription;
+}  // namespace ikeer::retarget
 
 namespace ikeer::curation {
 
@@ -49,28 +60,17 @@ struct ReportOptions {
   int max_examples = 10;         // example sequences listed per drop/fail reason
   int worst_count = 5;           // worst kept sequences listed per metric
   int histogram_bins = 0;        // bins per histogram; 0 = AutoBinCount(values)
+  // The `ikeer view` page every kept sequence links to (view.html#sample=KEY); empty =
+  // OUT/view.html when it exists, else no links.
+  std::filesystem::path view_page;
+  // With at most this many kept samples the page shows a time plot per sample (E_m vs E_a,
+  // sole heights and contacts, cut ranges; report_sequence_plots.h) and a table of their
+  // metrics instead of histograms. 0 = never. The plots need the shards and the run's robot.
+  int sequence_plots_max = 12;
+  // The robot for the plots' FK; null = the robot.yaml recorded in run.json's config.
+  std::shared_ptr<const retarget::RobotDescription> robot;
   std::vector<ReportSection> extra_sections;
 };
-
-// The parsed inputs of a report. Rows keep the order of the files (the merge sorts by id).
-struct ReportInputs {
-  std::filesystem::path out_dir;
-  nlohmann::json run;                    // run.json
-  nlohmann::json stats;                  // stats.json
-  std::vector<nlohmann::json> manifest;  // manifest.jsonl rows (kept sequences)
-  std::vector<nlohmann::json> rejected;  // rejected.jsonl rows (dropped and failed)
-  // `ikeer workspace` outputs: the <svg> element of workspace/workspace.svg ("" when absent)
-  // and workspace/workspace.json (null when absent).
-  std::string workspace_svg;
-  nlohmann::json workspace;
-};
-
-// Reads and checks a run folder. Throws ikeer::Error naming the path when it is not a run
-// folder (no run.json) or a listing is missing, and "<file>:<line>: ..." when a JSONL line is
-// malformed or a row lacks what the report needs (a string "id", an object "metrics"), and
-// when workspace/workspace.svg is not one <svg> element or workspace/workspace.json is not a
-// JSON object.
-ReportInputs LoadReportInputs(const std::filesystem::path& out_dir);
 
 // Renders the page. `page_dir` is the folder the page will be written to (links to
 // reports/<id>.json are made relative to it). Throws ikeer::Error when stats.json lacks a
@@ -81,9 +81,5 @@ std::string RenderHtmlReport(const ReportInputs& inputs, const ReportOptions& op
 // Load + render + atomic write; returns the path of the page written.
 std::filesystem::path WriteHtmlReport(const std::filesystem::path& out_dir,
                                       const ReportOptions& options = {});
-
-// True when a larger value of the metric is better (see the conventions above). `metric` is
-// the metric's own name, without the stage ("energy_ncc", not "ik.energy_ncc").
-bool HigherIsBetter(const std::string& metric);
 
 }  // namespace ikeer::curation

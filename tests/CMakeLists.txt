@@ -90,3 +90,17 @@ foreach(script shard_dataset_test train_smoke_test)
   set_tests_properties(python_${script} PROPERTIES FIXTURES_REQUIRED ikeer_python_run
                        TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
+
+# `ikeer view` / `ikeer render` in a real browser (tests/view/viewer_browser_test.py, Debian's
+# headless Chromium over the DevTools pipe; ffprobe for the video). One fixture run, then the
+# page's checks, a 100-sample page and the mp4.
+set(viewer_work ${CMAKE_CURRENT_BINARY_DIR}/viewer_work)
+foreach(step setup browser load100 render)
+  add_test(NAME viewer_${step}
+           COMMAND ${IKEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view/viewer_browser_test.py ${step}
+                   --ikeer $<TARGET_FILE:ikeer> --source ${PROJECT_SOURCE_DIR}
+                   --shared ${IKEER_SHARED_DIR} --work ${viewer_work})
+  set_tests_properties(viewer_${step} PROPERTIES TIMEOUT 900)
+endforeach()
+set_tests_properties(viewer_setup PROPERTIES FIXTURES_SETUP viewer_run)
+set_tests_properties(viewer_browser viewer_render PROPERTIES FIXTURES_REQUIRED viewer_run)

@@ -1,0 +1,193 @@
+// `ikeer view` and the run report's view links and time plots on a run the trim policy cut
+// (test plug-in stages; the cut ranges are derived by hand as in tests/curation/trim_test.cc).
+// The page's data is read back from its JSON and compared with the shards (the pelvis link's
+// pose is the shard's root pose; the audio is the shard's speech) and with the hand-derived cuts.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+
+#include "common/run_fixture.h"
+#include "common/test_util.h"
+#include "io/audio.h"
+#include "io/npy.h"
+
+namespace ikeer {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using ::testing::HasSubstr;
+using namespace ikeer::testing;
+
+// load -> cut_a (frames [100, 130) and [300, 310) of every sequence) -> human_fk -> fake robot.
+// margin 15 frames, shortest piece 60: pieces [0, 85) and [145, 285); removed [85, 145) and
+// [285, 360) of each 360-frame sequence.
+const fs::path& CutRun() {
+  static const fs::path out = [] {
+    static ScratchDir dir("view-run");
+    const fs::path job =
+        WriteTestJob(dir.path(), DemoCorpus(3, 12, 7),
+                     "  - stage: load\n"
+                     "  - stage: drop_frames\n"
+                     "    id: cut_a\n"
+                     "    params: {ranges: \"100:130,300:310\"}\n"
+                     "  - stage: human_fk\n"
+                     "  - stage: synthetic_retarget\n",
+                     "trim:\n  policy: trim\n  min_piece_s: 2.0\n  margin_s: 0.5\n");
+    const CommandResult r = RunIkeer("run " + job.string() + " --out " + (dir / "out").string());
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+    return dir / "out";
+  }();
+  return out;
+}
+
+std::string Base64Decode(const std::string& s) {
+  std::string out;
+  uint32_t acc = 0;
+  int bits = 0;
+  for (const char c : s) {
+    const char* const table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const char* p = std::strchr(table, c);
+    if (c == '=' || p == nullptr) continue;
+    acc = (acc << 6) | static_cast<uint32_t>(p - table);
+    bits += 6;
+    if (bits >= 8) out += static_cast<char>((acc >> (bits -= 8)) & 0xff);
+  }
+  return out;
+}
+
+std::vector<float> Floats(const std::string& b64) {
+  const std::string bytes = Base64Decode(b64);
+  std::vector<float> v(bytes.size() / 4);
+  std::memcpy(v.data(), bytes.data(), v.size() * 4);
+  return v;
+}
+
+json ScriptJson(const std::string& page, const std::string& id) {
+  const std::string open = "<script type=\"application/json\" id=\"" + id + "\">";
+  const size_t b = page.find(open);
+  if (b == std::string::npos) return nullptr;
+  const size_t e = page.find("</script>", b);
+  return json::parse(page.substr(b + open.size(), e - b - open.size()));
+}
+
+TEST(ViewPageTest, EmbedsEverySampleWithItsPosesSpeechHumanAndCuts) {
+  const fs::path out = CutRun();
+  const CommandResult r =
+      RunIkeer("view " + out.string() + " --out " + (out / "view.html").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string page = ReadTextFile(out / "view.html");
+  EXPECT_EQ(page.find("http://"), page.find("http://www.w3.org"));  // no fetched resources
+  EXPECT_EQ(page.find("<script src"), std::string::npos);
+  const json run = ScriptJson(page, "ikeer-run");
+  ASSERT_TRUE(run.is_object());
+  const SampleSet shards = ReadAllSamples(out);
+  ASSERT_EQ(run["samples"].size(), shards.size());
+  ASSERT_EQ(shards.size(), 6u);  // 3 sequences x 2 pieces
+  const json& links = run["robot"]["links"];
+  const int pelvis = run["robot"]["markers"]["pelvis"];
+  EXPECT_EQ(links[pelvis], "pelvis");
+  for (const json& listing : run["samples"]) {
+    const std::string key = listing["key"];
+    SCOPED_TRACE(key);
+    const json s = ScriptJson(page, listing["data"]);
+    ASSERT_TRUE(s.is_object());
+    const auto& members = shards.at(key);
+    const io::NpyArray pos = io::ParseNpy(members.at("root_pos.npy"), "root_pos");
+    const io::NpyArray quat = io::ParseNpy(members.at("root_quat.npy"), "root_quat");
+    const int T = static_cast<int>(pos.shape[0]);
+    EXPECT_EQ(s["frames"], T);
+    const std::vector<float> poses = Floats(s["poses"]);
+    ASSERT_EQ(poses.size(), static_cast<size_t>(T) * links.size() * 7);
+    const std::vector<double> p = pos.ToDoubles(), q = quat.ToDoubles();
+    for (int t = 0; t < T; t += 17) {
+      const float* o = &poses[(static_cast<size_t>(t) * links.size() + pelvis) * 7];
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(o[i], p[3 * t + i], 1e-6);
+      double dot = 0;  // the same rotation: |<q_page, q_shard>| = 1
+      for (int i = 0; i < 4; ++i) dot += o[3 + i] * q[4 * t + i];
+      EXPECT_NEAR(std::abs(dot), 1.0, 1e-5);
+    }
+    // The speech: the shard's audio, as 16-bit PCM.
+    const std::string url = s["audio"];
+    ASSERT_EQ(url.rfind("data:audio/wav;base64,", 0), 0u);
+    const io::Audio page_audio = io::DecodeAudio(Base64Decode(url.substr(22)), key + " page", 0);
+    const io::Audio shard_audio = io::DecodeAudio(members.at("audio.wav"), key + " shard", 0);
+    ASSERT_EQ(page_audio.samples.size(), shard_audio.samples.size());
+    EXPECT_NEAR(page_audio.duration_s(), T / 30.0, 1.0 / 16000);
+    for (size_t i = 0; i < shard_audio.samples.size(); i += 101) {
+      EXPECT_NEAR(page_audio.samples[i], shard_audio.samples[i], 1.0 / 32000);
+    }
+    // The human: every map keypoint on every frame, finite.
+    ASSERT_TRUE(s["human"].is_object()) << s["human_missing"];
+    const std::vector<float> human = Floats(s["human"]["positions"]);
+    EXPECT_EQ(human.size(), static_cast<size_t>(T) * s["human"]["names"].size() * 3);
+    for (const float x : human) ASSERT_TRUE(std::isfinite(x));
+    // The cuts of the source sequence, derived by hand.
+    ASSERT_EQ(s["cuts"].size(), 2u);
+    EXPECT_EQ(s["cuts"][0]["begin"], 85);
+    EXPECT_EQ(s["cuts"][0]["end"], 145);
+    EXPECT_EQ(s["cuts"][1]["begin"], 285);
+    EXPECT_EQ(s["cuts"][1]["end"], 360);
+    EXPECT_EQ(s["cuts"][0]["stage"], "cut_a");
+    EXPECT_EQ(s["pieces"], json::parse("[[0, 85], [145, 285]]"));
+    EXPECT_EQ(s["source_frames"], 360);
+    const bool second = key.size() > 7 && key.substr(key.size() - 7) == "_part01";
+    EXPECT_EQ(s["frame_offset"], second ? 145 : 0);
+    EXPECT_EQ(T, second ? 140 : 85);
+  }
+}
+
+TEST(ViewPageTest, RunReportLinksToTheViewAndPlotsFewSequencesOverTime) {
+  const fs::path out = CutRun();
+  ASSERT_EQ(RunIkeer("view " + out.string()).exit_code, 0);  // default: OUT/view.html
+  const CommandResult r = RunIkeer("report " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = ReadTextFile(out / "report.html");
+  const std::vector<std::string> rows = ReadLines(out / "manifest.jsonl");
+  std::set<std::string> ids;
+  for (const std::string& line : rows) {
+    const json row = json::parse(line);
+    const std::string key = row["samples"][0]["key"];
+    EXPECT_THAT(html, HasSubstr("href=\"view.html#sample=" + key + "\"")) << key;
+    EXPECT_THAT(html, HasSubstr("class=\"ikeer-sequence\" width=\"560\"")) << key;
+    EXPECT_THAT(html, HasSubstr("data-key=\"" + key + "\""));
+    ids.insert(row["id"].get<std::string>());
+  }
+  EXPECT_THAT(html, HasSubstr("<section id=\"sequences\">"));
+  // Every sample's strip shows both cuts with their stage, and their source frames on hover.
+  const std::regex cut("<rect class=\"cut\" data-reason=\"cut_a/[a-z_]+\"");
+  EXPECT_EQ(
+      std::distance(std::sregex_iterator(html.begin(), html.end(), cut), std::sregex_iterator()),
+      2 * static_cast<long>(rows.size()));
+  EXPECT_THAT(html, HasSubstr("(source frames 85–145)"));
+  EXPECT_THAT(html, HasSubstr("(source frames 285–360)"));
+  // Few samples: metric values per sample, no one-bar histograms.
+  EXPECT_THAT(html, HasSubstr("<table class=\"values\">"));
+  EXPECT_EQ(html.find("<rect class=\"bin\""), std::string::npos);
+}
+
+TEST(ViewPageTest, BadInputsAreNamed) {
+  const fs::path out = CutRun();
+  CommandResult r = RunIkeer("view " + out.string() + " --meshes /nonexistent/meshes --out " +
+                             (out / "x.html").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("/nonexistent/meshes"));
+  // A damaged shard is named.
+  ScratchDir copy("view-bad");
+  fs::copy(out, copy.path() / "out", fs::copy_options::recursive);
+  for (const auto& e : fs::directory_iterator(copy.path() / "out" / "shards")) {
+    fs::resize_file(e.path(), 1000);
+  }
+  r = RunIkeer("view " + (copy.path() / "out").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr(".tar"));
+}
+
+}  // namespace
+}  // namespace ikeer
