@@ -357,7 +357,8 @@
 
   // ---- timeline -------------------------------------------------------------------------
   const tl = $('timeline');
-  const ctx = tl.getContext('2d');
+  const mainCtx = tl.getContext('2d');
+  let ctx = mainCtx;  // where the lanes are drawn (the cache while it is built)
   const LEFT = 150;
   let lanes = [];
 
@@ -373,6 +374,13 @@
     return Array.from(v, (x) => (x - mean) / sd);
   }
 
+  // The timeline's lanes depend only on the sample and the size: they are drawn once into an
+  // offscreen canvas, and each frame only copies it and draws the playheads (a long sample's
+  // lanes hold thousands of points).
+  const cache = document.createElement('canvas');
+  let cacheKey = '';
+  let sourceLane = null;  // {y0, y1, xs}: where the source strip is, for its playhead
+
   function drawTimeline() {
     const dpr = window.devicePixelRatio || 1;
     const w = tl.clientWidth, h = tl.clientHeight;
@@ -380,10 +388,39 @@
       tl.width = Math.round(w * dpr);
       tl.height = Math.round(h * dpr);
     }
-    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    ctx.clearRect(0, 0, w, h);
-    ctx.font = '11px sans-serif';
+    mainCtx.setTransform(1, 0, 0, 1, 0, 0);
+    mainCtx.clearRect(0, 0, tl.width, tl.height);
     if (!sample) return;
+    const key = [sample.key, tl.width, tl.height].join('|');
+    if (key !== cacheKey) {
+      cache.width = tl.width;
+      cache.height = tl.height;
+      ctx = cache.getContext('2d');
+      ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+      drawLanes(w, h);
+      ctx = mainCtx;
+      cacheKey = key;
+    }
+    mainCtx.drawImage(cache, 0, 0);
+    mainCtx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const T = sample.frames;
+    const x = (t) => LEFT + ((w - LEFT - 8) * t) / Math.max(1, T - 1);
+    mainCtx.strokeStyle = '#d62728';
+    mainCtx.lineWidth = 1.5;
+    mainCtx.beginPath();
+    mainCtx.moveTo(x(frame), 0);
+    mainCtx.lineTo(x(frame), lanes[lanes.length - 1].y0);
+    if (sourceLane) {
+      const xs = sourceLane.xs(sample.frameOffset + frame);
+      mainCtx.moveTo(xs, sourceLane.y0);
+      mainCtx.lineTo(xs, sourceLane.y1);
+    }
+    mainCtx.stroke();
+    mainCtx.lineWidth = 1;
+  }
+
+  function drawLanes(w, h) {
+    ctx.font = '11px sans-serif';
     const T = sample.frames;
     const plotW = w - LEFT - 8;
     const x = (t) => LEFT + (plotW * t) / Math.max(1, T - 1);
@@ -412,14 +449,6 @@
       drawLane(row.id, y + 2, y + rh - 2, x, T);
       y += rh;
     }
-    // Playhead (sample lanes).
-    ctx.strokeStyle = '#d62728';
-    ctx.lineWidth = 1.5;
-    ctx.beginPath();
-    ctx.moveTo(x(frame), 0);
-    ctx.lineTo(x(frame), lanes[lanes.length - 1].y0);
-    ctx.stroke();
-    ctx.lineWidth = 1;
   }
 
   function line(values, y0, y1, x, lo, hi, colour) {
@@ -509,11 +538,7 @@
         ctx.fillStyle = '#fff';
         ctx.fillText(c.reason, xs(c.begin) + 2, (y0 + y1) / 2 + 4);
       }
-      ctx.strokeStyle = '#d62728';
-      ctx.beginPath();
-      ctx.moveTo(xs(sample.frameOffset + frame), y0);
-      ctx.lineTo(xs(sample.frameOffset + frame), y1);
-      ctx.stroke();
+      sourceLane = { y0: y0, y1: y1, xs: xs };
       if (!sample.cuts.length) { ctx.fillStyle = '#555'; ctx.fillText('no cuts', LEFT + 4, (y0 + y1) / 2 + 4); }
     }
   }

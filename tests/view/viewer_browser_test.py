@@ -279,7 +279,7 @@ def cmd_browser(a):
 
 
 def cmd_load100(a):
-    out = make_run(a, "run100", 100, 5, 0.0)
+    out = make_run(a, "run100", 100, 6, 0.0)
     page = os.path.join(a.work, "view100.html")
     run([a.ikeer, "view", out, "--out", page])
     n = sum(1 for _ in open(os.path.join(out, "manifest.jsonl")))
@@ -288,7 +288,9 @@ def cmd_load100(a):
     b = cdp.Browser(width=1280, height=800)
     try:
         seconds = open_page(b, page)
-        print("  %d-sample page: navigate -> ready in %.2f s" % (n, seconds))
+        parsed = b.evaluate("performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd") / 1000
+        print("  %d-sample page: navigate -> ready in %.2f s (HTML parsed and scripts run after %.2f s)" %
+              (n, seconds, parsed))
         rows = b.evaluate("document.querySelectorAll('#samples tbody tr').length")
         check(rows == n, "the picker lists every sample (%d)" % rows)
         errors = b.console_errors() + b.evaluate("ikeerView.errors")

@@ -3,7 +3,8 @@
 // layout (robot, human, timeline), stepped frame by frame in headless Chromium
 // (headless_chromium.h), one screenshot per motion frame, encoded by ffmpeg (H.264 at the
 // sample's frame rate) with the sample's speech muxed in (AAC). The video has exactly the
-// sample's frames; the audio is the shard's <key>.audio.wav.
+// sample's frames (one image each; no -frames:v, which would also stop the audio early) and the
+// audio is the shard's <key>.audio.wav, as long as the sample.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -125,8 +126,7 @@ int Run(const Args& args) {
   }
   ffmpeg.insert(ffmpeg.end(),
                 {"-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "20", "-vf",
-                 "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-frames:v", std::to_string(sample.frames),
-                 "-movflags", "+faststart", out.string()});
+                 "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-movflags", "+faststart", out.string()});
   RunProgram(ffmpeg);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
