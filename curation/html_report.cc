@@ -181,9 +181,10 @@ class Page {
     std::string h = "<section id=\"sequences\"><h2>Sequences over time</h2>\n";
     std::shared_ptr<const retarget::RobotDescription> robot = opt_.robot;
     if (!robot) {
+      // A run without a robot (human-only jobs) has nothing to plot: no section.
       const std::string yaml = AsString(Member(Member(in_.run, "config"), "robot"));
+      if (yaml.empty()) return "";
       try {
-        Check(!yaml.empty(), "run.json records no robot");
         robot = std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(yaml));
       } catch (const Error& e) {
         return h + "<p class=\"na\">No time plots: " + EscapeXml(e.what()) + "</p></section>\n";

@@ -89,15 +89,24 @@ void ReadCuts(const fs::path& run_dir, ViewSample* s) {
   for (const json& c : cuts) {
     const json& removed = Field(c, "removed_frames");
     if (!removed.is_array()) continue;
+    auto text = [&c](const char* key) {
+      const json& v = Field(c, key);
+      return v.is_string() ? v.get<std::string>() : std::string();
+    };
+    auto range = [](const json& r) {
+      return r.is_array() && r.size() == 2 && r[0].is_number_integer() && r[1].is_number_integer();
+    };
     for (const json& r : removed) {
-      if (!r.is_array() || r.size() != 2) continue;
-      s->cuts.push_back({r[0].get<int>(), r[1].get<int>(), Field(c, "stage").get<std::string>(),
-                         Field(c, "reason").get<std::string>(),
-                         Field(c, "details").is_string() ? c["details"].get<std::string>() : ""});
+      if (!range(r))
+        throw Error(path.string() + ": trim.cuts[].removed_frames: expected [begin, end]");
+      s->cuts.push_back(
+          {r[0].get<int>(), r[1].get<int>(), text("stage"), text("reason"), text("details")});
     }
-    if (c.value("depth", 0) == 0) {
-      for (const json& p : Field(c, "pieces_frames")) {
-        if (p.is_array() && p.size() == 2) s->pieces.emplace_back(p[0].get<int>(), p[1].get<int>());
+    const json& depth = Field(c, "depth");
+    if (!depth.is_number_integer() || depth.get<int>() == 0) {
+      const json& pieces = Field(c, "pieces_frames");
+      for (const json& p : pieces.is_array() ? pieces : json::array()) {
+        if (range(p)) s->pieces.emplace_back(p[0].get<int>(), p[1].get<int>());
       }
     }
   }

@@ -29,7 +29,9 @@
     const i = kv.indexOf('=');
     hash[decodeURIComponent(i < 0 ? kv : kv.slice(0, i))] = i < 0 ? '1' : decodeURIComponent(kv.slice(i + 1));
   }
-  if (hash.layout === 'render') document.body.classList.add('render');
+  // The render layout (ikeer render): robot, human and a short timeline for slides and videos.
+  const rendering = hash.layout === 'render';
+  if (rendering) document.body.classList.add('render');
 
   // ---- scene ----------------------------------------------------------------------------
   const stage = $('stage');
@@ -432,7 +434,7 @@
       { id: 'collision', label: 'self-collision depth (m)', weight: 1 },
       { id: 'zmp', label: 'ZMP margin (m)', weight: 1 },
       { id: 'source', label: 'source and cuts', weight: 1 },
-    ];
+    ].filter((r) => !rendering || ['energy', 'contacts', 'source'].includes(r.id));
     const total = rows.reduce((a, r) => a + r.weight, 0);
     let y = 2;
     lanes = [];
