@@ -102,6 +102,10 @@ void ReadCuts(const fs::path& run_dir, ViewSample* s) {
       s->cuts.push_back(
           {r[0].get<int>(), r[1].get<int>(), text("stage"), text("reason"), text("details")});
     }
+    const json& all = Field(c, "pieces_frames");
+    for (const json& p : all.is_array() ? all : json::array()) {
+      if (range(p)) s->cut_pieces.push_back({text("stage"), {p[0].get<int>(), p[1].get<int>()}});
+    }
     const json& depth = Field(c, "depth");
     if (!depth.is_number_integer() || depth.get<int>() == 0) {
       const json& pieces = Field(c, "pieces_frames");

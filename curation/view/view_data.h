@@ -101,7 +101,9 @@ struct ViewSample {
   ViewHuman human;
   std::vector<ViewCut> cuts;
   std::vector<std::pair<int, int>> pieces;  // kept pieces of the source, [begin, end)
-  std::string audio_wav;                    // 16-bit PCM WAV of <key>.audio.wav ("" without audio)
+  // Every piece each cut made (source frames), with the id of the stage that cut.
+  std::vector<std::pair<std::string, std::pair<int, int>>> cut_pieces;
+  std::string audio_wav;  // 16-bit PCM WAV of <key>.audio.wav ("" without audio)
   double audio_duration_s = 0;
 };
 

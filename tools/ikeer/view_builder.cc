@@ -11,18 +11,14 @@
 #include "curation/core/sequence.h"
 #include "curation/html_report.h"
 #include "curation/job_config.h"
-#include "curation/runner.h"
+#include "curation/open_job.h"
 #include "curation/stages/builtin_stages.h"
 #include "filters/collision_model.h"
-#include "io/beat2_corpus.h"
 #include "io/error.h"
-#include "retarget/ground_contact.h"
-#include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
-#include "retarget/smplx_body_model.h"
-#include "retarget/stages/keypoint_map_path.h"
 
 namespace ikeer::cli {
 namespace {
@@ -35,108 +31,94 @@ using curation::view::ViewSeries;
 using nlohmann::json;
 
 // ---- the run's job ------------------------------------------------------------------------
-// Everything job set-up the viewer needs, in one place (the engine is growing an OpenJob() for
-// exactly this; switch over when it lands): the job file recorded in run.json, its robot and
-// body model, and the stages that rebuild a sequence's human keypoints.
+// The job the run was made with: the job file recorded in run.json, opened by the engine's own
+// OpenJob (curation/open_job.h) with the run's corpus and body model (run.json's config), so
+// the human is rebuilt by the very stages and `retarget:` set-up of the run.
 struct RunJob {
-  curation::StageRegistry registry;
-  curation::JobConfig job;
-  curation::JobResources resources;
-  std::shared_ptr<const retarget::RobotDescription> robot;
-  std::string problem;  // why the human cannot be recomputed ("" = it can)
+  curation::OpenedJob job;
+  std::string problem;  // why the human cannot be rebuilt ("" = it can)
   std::string note;     // shown on the page
 };
 
-std::unique_ptr<curation::Params> StageParams(const RunJob& r, const std::string& name) {
-  for (const curation::StageConfig& s : r.job.stages) {
+std::unique_ptr<curation::Params> StageParams(const curation::OpenedJob& job,
+                                              const std::string& name) {
+  for (const curation::StageConfig& s : job.config.stages) {
     if (s.stage == name) return std::make_unique<curation::Params>(s.params);
   }
-  const curation::StageInfo* info = r.registry.Find(name);
+  const curation::StageInfo* info = job.stages.Find(name);
   if (info == nullptr) return nullptr;
   return std::make_unique<curation::Params>(curation::DefaultParams(info->params));
 }
 
 std::unique_ptr<RunJob> OpenRunJob(const fs::path& run_dir, const json& run_info) {
   auto r = std::make_unique<RunJob>();
-  const std::string job_file = run_info.value("job_file", "");
+  curation::OpenJobOptions options;
+  options.config_file = run_info.value("job_file", "");
+  options.out_dir = run_dir.string();
   // The run's corpus and body model as run.json records them (a run is often made with
   // --set corpus.path=...), as overrides of the job file (scalars as raw text, lists as YAML).
-  std::vector<std::string> overrides;
   const json& config = run_info.value("config", json::object());
   const json& corpus = config.value("corpus", json::object());
-  if (corpus.value("path", "") != "")
-    overrides.push_back("corpus.path=" + corpus["path"].get<std::string>());
+  if (corpus.value("path", "") != "") {
+    options.overrides.push_back("corpus.path=" + corpus["path"].get<std::string>());
+  }
   for (const char* key : {"splits", "speakers", "ids", "exclude_ids"}) {
     const json& v = corpus.value(key, json::array());
-    if (v.is_array() && !v.empty())
-      overrides.push_back(std::string("corpus.") + key + "=" + v.dump());
+    if (v.is_array() && !v.empty()) {
+      options.overrides.push_back(std::string("corpus.") + key + "=" + v.dump());
+    }
   }
   if (corpus.value("limit", 0) > 0) {
-    overrides.push_back("corpus.limit=" + std::to_string(corpus["limit"].get<int64_t>()));
+    options.overrides.push_back("corpus.limit=" + std::to_string(corpus["limit"].get<int64_t>()));
   }
   if (config.value("body_model", "") != "") {
-    overrides.push_back("human.body_model=" + config["body_model"].get<std::string>());
+    options.overrides.push_back("human.body_model=" + config["body_model"].get<std::string>());
   }
-  curation::RegisterBuiltinStages(&r->registry);
-  curation::LoadJobPlugins(job_file, overrides, &r->registry);
-  r->job = curation::LoadJobConfig(job_file, overrides, r->registry);
-  if (r->job.Hash() != run_info.value("config_hash", "")) {
-    r->note = "the job file " + job_file +
+  try {
+    r->job = curation::OpenJob(curation::BuiltinRegistries(), options);
+  } catch (const curation::ConfigError& e) {
+    // The corpus (or body model) may be gone while the shards are still here: draw the robot,
+    // say why there is no human.
+    r->problem = e.what();
+    options.open_corpus = false;
+    r->job = curation::OpenJob(curation::BuiltinRegistries(), options);
+  }
+  if (r->job.config.Hash() != run_info.value("config_hash", "")) {
+    r->note = "the job file " + options.config_file +
               " changed since the run (its config hash differs): the human skeleton is rebuilt "
               "with the job as it is now";
   }
-  r->resources.config_dir = r->job.base_dir;
-  r->resources.output_dir = run_dir.string();
-  r->resources.cache_dir = (run_dir / "cache").string();
-  try {
-    r->robot =
-        std::make_shared<retarget::RobotDescription>(retarget::LoadRobotDescription(r->job.robot));
-  } catch (const Error& e) {
-    throw curation::ConfigError({{r->job.file, 0, "robot", e.what()}});
-  }
-  r->resources.robot = r->robot;
-  r->resources.robot_hash = retarget::RobotDescriptionHash(*r->robot);
-  if (!r->job.body_model.empty()) {
-    try {
-      r->resources.body_model = std::make_shared<retarget::SmplxBodyModel>(
-          retarget::SmplxBodyModel::Load(r->job.body_model));
-    } catch (const Error& e) {
-      r->problem = e.what();
-    }
+  if (!r->job.resources.robot) {
+    throw curation::ConfigError(
+        {{options.config_file, 0, "robot", "the job has no robot to draw"}});
   }
   return r;
 }
 
-// The scaled human targets of one sample, exactly as the retargeting stages build them: the
-// job's `load` and `human_fk` on the source sequence, the piece cut out as the engine cuts it
-// (SliceSequence), then FootContacts + HumanScaling + ComputeRetargetTargets with the keypoint
-// map of the last retargeting stage (ikeer_refine, else ik_init).
+// The scaled human targets of one sample, as the run made them: the job's `load`, `human_fk`
+// and `retarget_targets` on the source sequence, with the engine's trimming order — a piece cut
+// by a stage before `retarget_targets` (e.g. human_plausibility) has its targets made on that
+// piece; otherwise they are the whole sequence's, sliced (retarget/retarget_setup.h).
 class HumanSource {
  public:
   explicit HumanSource(RunJob* job) : job_(job) {
     if (!job_->problem.empty()) return;
     try {
-      corpus_ = io::Beat2Corpus::Open(job_->job.corpus.path);
-      for (const char* name : {"load", "human_fk"}) {
-        const std::unique_ptr<curation::Params> p = StageParams(*job_, name);
+      const curation::OpenedJob& j = job_->job;
+      for (const char* name : {"load", "human_fk", "retarget_targets"}) {
+        const std::unique_ptr<curation::Params> p = StageParams(j, name);
         Check(p != nullptr, std::string("stage ") + name + " is not registered");
-        stages_.push_back(job_->registry.Find(name)->create(*p, job_->resources));
+        stages_.push_back(j.stages.Find(name)->create(*p, j.resources));
       }
-      std::unique_ptr<curation::Params> map_params;
-      std::string map_stage;
-      for (const char* name : {"ikeer_refine", "ik_init"}) {
-        for (const curation::StageConfig& s : job_->job.stages) {
-          if (s.stage == name && !map_params) {
-            map_params = StageParams(*job_, name);
-            map_stage = name;
-          }
+      for (size_t i = 0; i < j.config.stages.size(); ++i) {
+        order_[j.config.stages[i].id] = static_cast<int>(i);
+        if (j.config.stages[i].stage == "retarget_targets" && targets_index_ < 0) {
+          targets_index_ = static_cast<int>(i);
         }
       }
-      if (!map_params) map_params = StageParams(*job_, map_stage = "ik_init");
-      Check(map_params != nullptr && map_params->Has("keypoint_map"),
-            "no stage names a keypoint map");
-      map_ = std::make_unique<retarget::KeypointMap>(retarget::KeypointMap::Load(
-          retarget::ResolveKeypointMapPath(*map_params, job_->resources, map_stage), *job_->robot));
+      // A job without retarget_targets: every cut came before the targets are made here.
+      if (targets_index_ < 0) targets_index_ = static_cast<int>(j.config.stages.size());
+      for (io::SequenceRef& ref : j.SelectSequences()) refs_.emplace(ref.id, std::move(ref));
     } catch (const std::exception& e) {
       job_->problem = e.what();
     }
@@ -149,42 +131,43 @@ class HumanSource {
       return h;
     }
     try {
-      io::CorpusSelection selection;
-      selection.ids = {s.id};
-      std::vector<io::SequenceRef> refs;
-      for (io::SequenceRef& r : corpus_.Select(selection)) {
-        if (r.id == s.id) refs.push_back(std::move(r));
+      auto it = refs_.find(s.id);
+      Check(it != refs_.end(), "sequence " + s.id + " is not in the job's corpus");
+      // The smallest piece made by a cut before retarget_targets that holds the sample.
+      std::pair<int, int> early = {0, -1};
+      for (const auto& [stage, piece] : s.cut_pieces) {
+        if (!BeforeTargets(stage)) continue;
+        if (piece.first <= s.frame_offset && s.frame_offset + s.frames <= piece.second &&
+            (early.second < 0 || piece.second - piece.first < early.second - early.first)) {
+          early = piece;
+        }
       }
-      Check(!refs.empty(), "sequence " + s.id + " is not in the corpus " + job_->job.corpus.path);
       curation::Sequence seq;
-      seq.ref = refs.front();
-      // load on the whole sequence, then (a trimmed piece) the cut, then human_fk: the order
-      // of the engine, whose filters cut after load and before the human's FK (so a piece
-      // never sees the frames cut away, e.g. NaN frames).
+      seq.ref = it->second;
       for (size_t i = 0; i < stages_.size(); ++i) {
-        if (i == 1 && (s.frame_offset != 0 || s.frames != seq.frames())) {
-          seq = curation::SliceSequence(seq, {s.frame_offset, s.frame_offset + s.frames});
+        if (i == 1 && early.second >= 0 && (early.first != 0 || early.second != seq.frames())) {
+          seq = curation::SliceSequence(seq, {early.first, early.second});
         }
         const curation::StageResult r = stages_[i]->Process(seq);
-        Check(
-            r.decision == curation::Decision::kKeep,
-            std::string(i == 0 ? "load" : "human_fk") + " did not keep " + s.id + ": " + r.details);
+        Check(r.decision == curation::Decision::kKeep, std::string(i == 0   ? "load"
+                                                                   : i == 1 ? "human_fk"
+                                                                            : "retarget_targets") +
+                                                           " did not keep " + s.id + ": " +
+                                                           r.details);
       }
-      const retarget::HumanKeypoints& human = *seq.human;
-      Check(human.num_frames() == s.frames, "the rebuilt human has " +
-                                                std::to_string(human.num_frames()) +
-                                                " frames, the sample " + std::to_string(s.frames));
-      const retarget::HumanScaling scaling = ComputeHumanScaling(*map_, human.skeleton());
-      const retarget::FootContacts contacts = retarget::DetectFootContacts(human);
-      const retarget::RetargetTargets targets =
-          ComputeRetargetTargets(*map_, scaling, human, contacts);
-      const int K = map_->num_keypoints();
+      Check(seq.retarget.has_value(), "retarget_targets made no targets for " + s.id);
+      const int begin = s.frame_offset - seq.frame_offset;
+      Check(begin >= 0 && begin + s.frames <= seq.retarget->targets.frames(),
+            "the rebuilt targets do not cover the sample's frames");
+      const retarget::RetargetTargets& targets = seq.retarget->targets;
+      const retarget::KeypointMap& map = job_->job.resources.retarget->map;
+      const int K = map.num_keypoints();
       for (int k = 0; k < K; ++k) {
-        h.names.push_back(map_->keypoint(k).name);
-        h.parents.push_back(map_->keypoint(k).parent);
+        h.names.push_back(map.keypoint(k).name);
+        h.parents.push_back(map.keypoint(k).parent);
       }
       h.p_W.reserve(static_cast<size_t>(s.frames) * K * 3);
-      for (int t = 0; t < s.frames; ++t) {
+      for (int t = begin; t < begin + s.frames; ++t) {
         for (int k = 0; k < K; ++k) {
           const Eigen::Vector3d& p = targets.position(t, k);
           h.p_W.insert(h.p_W.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
@@ -198,11 +181,18 @@ class HumanSource {
     return h;
   }
 
+  // Whether the cut stage `stage_id` ran before retarget_targets in the job.
+  bool BeforeTargets(const std::string& stage_id) const {
+    auto it = order_.find(stage_id);
+    return it != order_.end() && it->second < targets_index_;
+  }
+
  private:
   RunJob* job_;
-  io::Beat2Corpus corpus_;
   std::vector<std::unique_ptr<curation::Stage>> stages_;
-  std::unique_ptr<retarget::KeypointMap> map_;
+  std::map<std::string, io::SequenceRef> refs_;
+  std::map<std::string, int> order_;  // stage id -> position in the job
+  int targets_index_ = -1;
 };
 
 }  // namespace
@@ -214,7 +204,7 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
   }
   const curation::ReportInputs inputs = curation::LoadReportInputs(dir);
   std::unique_ptr<RunJob> job = OpenRunJob(dir, inputs.run);
-  const retarget::RobotDescription& robot = *job->robot;
+  const retarget::RobotDescription& robot = *job->job.resources.robot;
   const retarget::RobotModel& model = robot.model;
 
   curation::view::ViewRun view;
