@@ -9,6 +9,7 @@
 
 #include "common/test_util.h"
 #include "curation/core/diagnostics.h"
+#include "filters/collision_model.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/keypoint_tasks.h"
@@ -206,7 +207,7 @@ TEST_P(LossJacobianTest, ResidualsDependOnlyOnTheirBlocks) {
 INSTANTIATE_TEST_SUITE_P(Builtins, LossJacobianTest,
                          ::testing::Values("keypoints", "energy_envelope", "joint_limits",
                                            "joint_velocity", "foot_contact", "skating",
-                                           "smoothness"));
+                                           "smoothness", "self_collision"));
 
 TEST(EnergyEnvelope, ResidualsAtTheIterateGiveTwoTTimesOneMinusNcc) {
   Fixture f;
@@ -266,6 +267,161 @@ TEST(EnergyEnvelope, ResidualsAtTheIterateGiveTwoTTimesOneMinusNcc) {
   EXPECT_NEAR(Ncc(e_m, e_a), ncc, 1e-12);
 }
 
+// self_collision's residuals are the hinge margin − d of the collision model's own pair
+// distances (filters::CollisionModel::PairDistances, an independent computation).
+TEST(SelfCollision, ResidualsAreTheHingeOfTheModelsPairDistances) {
+  BuiltLoss b("self_collision");
+  ASSERT_NE(b.loss, nullptr);
+  const filters::CollisionModel collision =
+      filters::CollisionModel::Load(b.f.robot.collision_path, b.f.robot.model);
+  RobotData<double> data(b.f.robot.model);
+  const int n = 3 + b.f.robot.model.num_q();
+  // Expected Σ r² per frame over the pairs closer than the margin (0.01 m, weight 2.5).
+  double expected = 0.0;
+  int pairs_in_reach = 0;
+  for (int t = 0; t < b.f.T; ++t) {
+    const double* x = &b.f.x[static_cast<size_t>(t * n)];
+    ForwardKinematics(b.f.robot.model, Eigen::Map<const Eigen::Vector3d>(x),
+                      b.f.R[static_cast<size_t>(t)],
+                      Eigen::Map<const Eigen::VectorXd>(x + 3, n - 3), &data);
+    for (double d : collision.PairDistances(data)) {
+      if (d < 0.01 + 0.03) ++pairs_in_reach;
+      if (d < 0.01) expected += 2.5 * (0.01 - d) * (0.01 - d);
+    }
+  }
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = b.added;
+  std::vector<double> r;
+  b.problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
+  double sum_sq = 0.0;
+  for (double v : r) sum_sq += v * v;
+  EXPECT_EQ(static_cast<int>(r.size()), pairs_in_reach);
+  ASSERT_GT(expected, 0.0) << "the fixture's random poses should interpenetrate somewhere";
+  EXPECT_NEAR(sum_sq, expected, 1e-12 * (1.0 + expected));
+}
+
+// A human hand resting on the thigh: the tracked pose (every keypoint target where the robot
+// is) has the left hand 2-4 cm inside the capsules of the hip (the G1's arms end at hip height:
+// a hand on the human thigh maps there), so tracking alone keeps it there; with self_collision
+// the refinement puts the hand just beside the hip, near its target.
+TEST(SelfCollision, HandOnTheThighEndsBesideIt) {
+  Fixture f;
+  const RobotModel& model = f.robot.model;
+  const int nq = model.num_q(), n = 3 + nq;
+  const filters::CollisionModel collision =
+      filters::CollisionModel::Load(f.robot.collision_path, model);
+  int hand = -1;
+  for (int c = 0; c < collision.num_capsules(); ++c) {
+    if (collision.capsule(c).link == "left_rubber_hand") hand = c;
+  }
+  ASSERT_GE(hand, 0);
+  // The pairs of the hand with the pelvis and the left leg's hip and thigh.
+  std::vector<size_t> hip_pairs;
+  for (size_t i = 0; i < collision.pairs().size(); ++i) {
+    const auto [a, b] = collision.pairs()[i];
+    const int other = a == hand ? b : b == hand ? a : -1;
+    if (other < 0) continue;
+    const std::string& link = collision.capsule(other).link;
+    if (link == "pelvis" || link == "left_hip_roll_link" || link == "left_hip_yaw_link") {
+      hip_pairs.push_back(i);
+    }
+  }
+  ASSERT_EQ(hip_pairs.size(), 3u);
+  RobotData<double> data(model);
+  const auto fk = [&](const std::vector<double>& x) {
+    ForwardKinematics(model, Eigen::Map<const Eigen::Vector3d>(x.data()),
+                      Eigen::Matrix3d::Identity().eval(),
+                      Eigen::Map<const Eigen::VectorXd>(x.data() + 3, nq), &data);
+  };
+  // The hand's smallest signed distance to the hip capsules at the last FK.
+  const auto hand_thigh_distance = [&] {
+    const std::vector<double> d = collision.PairDistances(data);
+    double out = 1e9;
+    for (size_t i : hip_pairs) out = std::min(out, d[i]);
+    return out;
+  };
+  // The resting pose: the left arm's joints sampled (seeded) until the hand is 2-4 cm inside
+  // the thigh and no other pair interpenetrates by more than that.
+  std::vector<double> x0(static_cast<size_t>(n), 0.0);
+  x0[2] = 0.8;
+  std::vector<int> arm;
+  for (const char* j : {"left_shoulder_pitch_joint", "left_shoulder_roll_joint",
+                        "left_shoulder_yaw_joint", "left_elbow_joint"}) {
+    arm.push_back(model.JointIndex(j));
+  }
+  std::mt19937_64 rng(13);
+  bool found = false;
+  for (int trial = 0; trial < 200000 && !found; ++trial) {
+    for (int j : arm) {
+      std::uniform_real_distribution<double> u(model.joint(j).lower, model.joint(j).upper);
+      x0[static_cast<size_t>(3 + j)] = u(rng);
+    }
+    fk(x0);
+    const double depth = -hand_thigh_distance();
+    found = depth > 0.02 && depth < 0.04 && collision.Deepest(data).depth_m <= depth + 1e-12;
+  }
+  ASSERT_TRUE(found) << "no resting pose found";
+
+  f.T = 1;
+  f.R = {Eigen::Matrix3d::Identity()};
+  f.contacts = Eigen::MatrixXd::Zero(1, 2);
+  f.energy = Eigen::VectorXd::Zero(1);
+  const int K = f.map.num_keypoints();
+  f.targets = RetargetTargets(30.0, 1, K);
+  fk(x0);
+  for (int k = 0; k < K; ++k) {
+    const Keypoint& kp = f.map.keypoint(k);
+    f.targets.mutable_position(0, k) = data.X_WB[kp.body] * kp.p_BP;
+    f.targets.mutable_rotation(0, k) = FramePose(model, data, kp.rotation_frame).R;
+  }
+  const int wrist = f.map.KeypointIndex("left_wrist");
+
+  // Outer iterations as the refinement runs them: the problem rebuilt at each iterate.
+  const auto solve = [&](bool with_collision) {
+    f.x = x0;
+    LossRegistry registry;
+    RegisterBuiltinLosses(&registry);
+    std::vector<std::pair<std::unique_ptr<Loss>, double>> losses;
+    for (const auto& [name, weight] : std::vector<std::pair<std::string, double>>{
+             {"keypoints", 1.0}, {"self_collision", 1000.0}}) {
+      if (name == "self_collision" && !with_collision) continue;
+      const LossInfo* info = registry.Find(name);
+      losses.emplace_back(info->create(curation::DefaultParams(info->params)), weight);
+      losses.back().first->Bind(f.robot, f.map);
+    }
+    for (int outer = 0; outer < 4; ++outer) {
+      ceres::Problem problem;
+      std::vector<ceres::ResidualBlockId> added;
+      LossContext ctx = f.Context(&problem, &added);
+      ctx.layout = nullptr;  // whole-frame blocks: one bound per joint below
+      ctx.outer_iteration = outer;
+      for (auto& [loss, weight] : losses) loss->AddResiduals(ctx, weight);
+      for (int j = 0; j < nq; ++j) {
+        problem.SetParameterLowerBound(f.x.data(), 3 + j, model.joint(j).lower);
+        problem.SetParameterUpperBound(f.x.data(), 3 + j, model.joint(j).upper);
+      }
+      ceres::Solver::Options o;
+      o.max_num_iterations = 30;
+      o.linear_solver_type = ceres::DENSE_QR;
+      ceres::Solver::Summary summary;
+      ceres::Solve(o, &problem, &summary);
+    }
+    fk(f.x);
+  };
+
+  solve(false);
+  EXPECT_GT(-hand_thigh_distance(), 0.02) << "tracking alone keeps the hand in the thigh";
+
+  solve(true);
+  const double gap = hand_thigh_distance();
+  std::printf("hand-hip gap with self_collision: %.4f m\n", gap);
+  EXPECT_GE(gap, -0.001) << "the hand still penetrates the thigh";
+  EXPECT_LE(gap, 0.02) << "the hand should rest just beside the thigh";
+  EXPECT_LE(collision.Deepest(data).depth_m, 0.001);
+  const Keypoint& kp = f.map.keypoint(wrist);
+  EXPECT_LT(((data.X_WB[kp.body] * kp.p_BP) - f.targets.position(0, wrist)).norm(), 0.08);
+}
+
 TEST(LossRegistry, RejectsDuplicatesAndListsSorted) {
   LossRegistry registry;
   RegisterBuiltinLosses(&registry);
@@ -273,7 +429,7 @@ TEST(LossRegistry, RejectsDuplicatesAndListsSorted) {
   EXPECT_EQ(registry.Find("nope"), nullptr);
   const auto names = registry.Names();
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
-  EXPECT_EQ(names.size(), 7u);
+  EXPECT_EQ(names.size(), 8u);
 }
 
 TEST(RefineWindows, CoverEveryFrameWithTheOverlap) {

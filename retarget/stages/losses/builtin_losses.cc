@@ -10,6 +10,7 @@ void RegisterBuiltinLosses(LossRegistry* registry) {
   registry->Register(FootContactLossInfo());
   registry->Register(SkatingLossInfo());
   registry->Register(SmoothnessLossInfo());
+  registry->Register(SelfCollisionLossInfo());
 }
 
 }  // namespace ikeer::retarget

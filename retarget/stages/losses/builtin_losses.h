@@ -9,6 +9,7 @@
 //   foot_contact        robot soles on the ground while the human foot is in contact
 //   skating             no horizontal sole motion while the human foot is in contact
 //   smoothness          joint and root accelerations
+//   self_collision      capsule pairs of the robot's collision file kept a margin apart
 #pragma once
 
 #include "retarget/stages/losses/loss_registry.h"
@@ -22,6 +23,7 @@ LossInfo JointVelocityLossInfo();
 LossInfo FootContactLossInfo();
 LossInfo SkatingLossInfo();
 LossInfo SmoothnessLossInfo();
+LossInfo SelfCollisionLossInfo();
 
 // Registers every loss above. Throws Error if one of the names is already taken.
 void RegisterBuiltinLosses(LossRegistry* registry);

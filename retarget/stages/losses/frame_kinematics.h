@@ -29,6 +29,8 @@ class FrameKinematics {
     const Eigen::Map<const Eigen::VectorXd> q(x + kRootColumns, model_->num_q());
     ForwardKinematics(*model_, p_WR, R_WR, q, &data_);
   }
+  // World pose of `body`, valid after Update().
+  const Pose<double>& X_WB(int body) const { return data_.X_WB[static_cast<size_t>(body)]; }
   Eigen::Vector3d Position(const BodyPoint& p) const {
     return TransformPoint(data_.X_WB[static_cast<size_t>(p.body)], p.p_BP);
   }
