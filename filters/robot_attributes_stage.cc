@@ -67,7 +67,8 @@ class RobotAttributesStage : public curation::Stage {
         skating_height_(p.GetDouble("skating_height_m")),
         contact_height_(p.GetDouble("contact_height_m")),
         balance_margin_(p.GetDouble("balance_margin_m")),
-        balance_min_s_(p.GetDouble("balance_min_s")) {
+        balance_min_s_(p.GetDouble("balance_min_s")),
+        balance_zmp_(p.GetString("balance_model") == "zmp") {
     if (robot_ == nullptr) throw Error(std::string(kStageName) + ": the job has no robot");
     if (robot_->collision_path.empty()) {
       throw Error(std::string(kStageName) + ": robot description " + robot_->yaml_path.string() +
@@ -85,7 +86,6 @@ class RobotAttributesStage : public curation::Stage {
     for (const retarget::FootDescription& foot : robot_->feet) {
       foot_points_.push_back(foot.toe);
       foot_points_.push_back(foot.heel);
-      sole_points_.push_back(foot.contact_points);
     }
 
     // Reachability: one map per reach keypoint, built for the point that keypoint tracks (a
@@ -144,12 +144,15 @@ class RobotAttributesStage : public curation::Stage {
     m["joint_violation_max_rad"] = violation.max_rad;
     m["joint_violation_frames"] = violation.frame_fraction;
     std::vector<bool> limit_bad(static_cast<size_t>(T), false);
+    // A float rounding at a limit (5.6e-17 rad) is never a violation, even at tolerance 0.
+    const double limit_tolerance =
+        std::max(joint_limit_tolerance_, retarget::kJointViolationTolerance);
     double limit_worst = 0.0;
     int limit_frame = -1, limit_joint = -1;
     for (int t = 0; t < T; ++t) {
       for (int j = 0; j < N; ++j) {
         const double v = std::max({0.0, lower(j) - traj.q(t, j), traj.q(t, j) - upper(j)});
-        if (v > joint_limit_tolerance_) limit_bad[t] = true;
+        if (v > limit_tolerance) limit_bad[t] = true;
         if (v > limit_worst) limit_worst = v, limit_frame = t, limit_joint = j;
       }
     }
@@ -186,8 +189,8 @@ class RobotAttributesStage : public curation::Stage {
     p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
     p_target.reserve(p_robot.capacity());
     Eigen::MatrixXd feet(T, 3 * static_cast<Eigen::Index>(foot_points_.size()));
-    std::vector<double> com_outside(static_cast<size_t>(T), kNaN);
-    int support_frames = 0;
+    // Balance (filters/balance.h): support feet from the retargeting's contact labels.
+    const BalanceTrace balance = MeasureBalance(*robot_, traj, contact_height_);
 
     retarget::RobotData<double> data(model);
     for (int t = 0; t < T; ++t) {
@@ -221,20 +224,6 @@ class RobotAttributesStage : public curation::Stage {
         feet.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) =
             data.p_WP[foot_points_[i]].transpose();
       }
-
-      std::vector<Eigen::Vector2d> support;
-      for (const std::vector<int>& sole : sole_points_) {
-        double lowest = std::numeric_limits<double>::infinity();
-        for (int pt : sole) lowest = std::min(lowest, data.p_WP[pt].z());
-        if (lowest < contact_height_) {
-          for (int pt : sole) support.push_back(data.p_WP[pt].head<2>());
-        }
-      }
-      if (!support.empty()) {
-        ++support_frames;
-        const Eigen::Vector3d p_WCm = retarget::CenterOfMass(model, data);
-        com_outside[t] = SignedDistanceToConvexPolygon(ConvexHull(support), p_WCm.head<2>());
-      }
     }
     m["self_collision_depth_max_m"] = T > 0 && collision_->num_capsules() > 0 ? depth_max : kNaN;
     m["self_collision_frames"] = collision_frames;
@@ -253,23 +242,21 @@ class RobotAttributesStage : public curation::Stage {
     const double skating = retarget::SkatingVelocity(feet, fps, 0.0, skating_height_);
     m["skating_mps"] = skating;
 
-    double com_max = kNaN;
+    const std::vector<double>& outside = balance_zmp_ ? balance.zmp_outside : balance.com_outside;
+    const double com_max = balance.com_outside_max(), zmp_max = balance.zmp_outside_max();
     std::vector<bool> off_balance(static_cast<size_t>(T), false);
-    for (int t = 0; t < T; ++t) {
-      if (std::isnan(com_outside[t])) continue;
-      if (std::isnan(com_max) || com_outside[t] > com_max) com_max = com_outside[t];
-      off_balance[t] = com_outside[t] > balance_margin_;
-    }
+    for (int t = 0; t < T; ++t) off_balance[t] = outside[t] > balance_margin_;  // NaN: false
     int longest = 0;
     for (const curation::FrameRange& run : curation::RangesOf(off_balance)) {
       longest = std::max(longest, run.size());
     }
-    m["balance_support_frac"] = T > 0 ? static_cast<double>(support_frames) / T : 0.0;
+    m["balance_support_frac"] = T > 0 ? static_cast<double>(balance.support_frames) / T : 0.0;
     m["com_outside_max_m"] = com_max;
+    m["zmp_margin_max_m"] = zmp_max;
     m["balance_outside_max_s"] = longest / fps;
 
     // --- the checks, in order ---
-    if (limit_worst > joint_limit_tolerance_) {
+    if (limit_worst > limit_tolerance) {
       return StageResult::Drop(
                  "joint_limits",
                  model.joint(limit_joint).name + " is " + Num(limit_worst, 4) +
@@ -334,14 +321,15 @@ class RobotAttributesStage : public curation::Stage {
     const int min_run = std::max(1, static_cast<int>(std::ceil(balance_min_s_ * fps - 1e-9)));
     const std::vector<curation::FrameRange> unbalanced = LongRuns(off_balance, min_run);
     if (!unbalanced.empty()) {
-      return StageResult::Drop("balance",
-                               "the centre of mass is up to " + Num(com_max) +
-                                   " m outside the support polygon; beyond balance_margin_m = " +
-                                   Num(balance_margin_) + " for " + Num(longest / fps, 2) +
-                                   " s in a row from frame " +
-                                   std::to_string(unbalanced.front().begin) +
-                                   " (>= balance_min_s = " + Num(balance_min_s_, 2) + ")",
-                               m)
+      return StageResult::Drop(
+                 "balance",
+                 std::string(balance_zmp_ ? "the zero-moment point" : "the centre of mass") +
+                     " is up to " + Num(balance_zmp_ ? zmp_max : com_max) +
+                     " m outside the support polygon; beyond balance_margin_m = " +
+                     Num(balance_margin_) + " for " + Num(longest / fps, 2) +
+                     " s in a row from frame " + std::to_string(unbalanced.front().begin) +
+                     " (>= balance_min_s = " + Num(balance_min_s_, 2) + ")",
+                 m)
           .WithBadFrames(unbalanced);
     }
     return StageResult::Keep(std::move(m));
@@ -357,13 +345,13 @@ class RobotAttributesStage : public curation::Stage {
   const double max_g_mpjpe_;
   const double max_skating_, skating_height_;
   const double contact_height_, balance_margin_, balance_min_s_;
+  const bool balance_zmp_;  // balance_model: zmp (else static: the CoM projection)
   std::unique_ptr<CollisionModel> collision_;
   std::shared_ptr<const retarget::RetargetSetup> setup_;
   const retarget::KeypointMap* map_ = nullptr;  // setup_->map
   std::shared_ptr<const ReachabilityMaps> reach_;
   std::vector<std::string> reach_names_;
   std::vector<int> reach_keypoints_, mpjpe_keypoints_, foot_points_;
-  std::vector<std::vector<int>> sole_points_;
 };
 
 }  // namespace
@@ -407,11 +395,17 @@ curation::StageInfo RobotAttributesStageInfo() {
       .Double("skating_height_m", retarget::kSkatingHeightThreshold, 1e-5, 0.1,
               "a foot point is on the ground below this height for skating (PHUMA: 2.5 mm)")
       .Double("contact_height_m", retarget::kSkatingHeightThreshold, 1e-5, 0.5,
-              "a foot bears weight (joins the support polygon) when its lowest sole contact "
-              "point is below this height (m; PHUMA's robot-foot contact band, 2.5 mm)")
+              "only for a trajectory without contact labels from the retargeting: a foot "
+              "bears weight when its lowest sole contact point is below this height (m; "
+              "PHUMA's robot-foot contact band, 2.5 mm)")
+      .String("balance_model", "zmp",
+              "zmp: the zero-moment point of the whole-body dynamics (CoM acceleration, "
+              "centroidal angular momentum rate) must stay in the support polygon of the feet "
+              "the retargeting put in contact; static: the CoM ground projection must",
+              {"zmp", "static"})
       .Double("balance_margin_m", 0.1, 0.0, 10.0,
-              "CoM ground projection farther than this outside the support polygon is off "
-              "balance (KungfuBot: CoM-CoP distance 0.1 m)")
+              "the ZMP (static: the CoM projection) farther than this outside the support "
+              "polygon is off balance (KungfuBot: CoM-CoP distance 0.1 m)")
       .Double("balance_min_s", 2.0, 0.0, 3600.0,
               "drop when off balance this long in a row (KungfuBot: 100 frames at 50 fps)");
   curation::StageInfo info{kStageName,

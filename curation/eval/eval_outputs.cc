@@ -40,7 +40,8 @@ const std::vector<Column>& Columns() {
        "mean ‖Δ³p‖·fps³ of the wrists and feet (wrist_yaw and ankle_roll links) at the motion's "
        "frame rate"},
       {"joint_violation", "joint violation (rad) ↓",
-       "mean amount beyond the URDF joint limits over all frames and joints"},
+       "mean amount beyond the URDF joint limits over all frames and joints (an overshoot "
+       "within 1e-9 rad is float rounding and counts as 0)"},
       {"diversity", "diversity (m) ↑",
        "L1 diversity Σ S / Σ T (metrics.md) of the 7 pelvis-relative upper-body link "
        "positions"},
@@ -49,6 +50,35 @@ const std::vector<Column>& Columns() {
        "(all worker threads); when the run was already complete nothing was timed and the "
        "figure is frames ÷ stage time summed over workers from its stats.json (one worker's "
        "rate, without I/O), marked *"},
+  };
+  return columns;
+}
+
+// The feasibility table (OmniRetarget / holosoma; filters/feasibility_metrics.h).
+const std::vector<Column>& FeasibilityColumns() {
+  static const std::vector<Column> columns = {
+      {"penetration_ground_duration", "ground penetration duration ↓",
+       "fraction of frames on which the lowest point of the robot's collision capsules is more "
+       "than 1 cm below the floor (holosoma's penetration tolerance)"},
+      {"penetration_ground_depth", "ground penetration depth (m) ↓",
+       "mean depth below the floor over those frames (NaN when there are none)"},
+      {"penetration_ground_max", "max ground penetration (m) ↓",
+       "the deepest any frame goes below the floor"},
+      {"penetration_self_duration", "self-penetration duration ↓",
+       "fraction of frames on which two capsules of the robot's collision file (a checked "
+       "pair) interpenetrate by more than 1 cm"},
+      {"penetration_self_depth", "self-penetration depth (m) ↓",
+       "mean depth of the deepest pair over those frames (NaN when there are none)"},
+      {"penetration_self_max", "max self-penetration (m) ↓", "the deepest any frame goes"},
+      {"sliding_duration", "foot-sliding duration ↓",
+       "fraction of the contact frames (some foot labelled in contact) on which a contact "
+       "foot's toe moved more than 1 cm horizontally since the previous frame (holosoma)"},
+      {"contact_preservation", "contact preservation ↑",
+       "fraction of the contact frames on which every contact foot's lowest sole point is "
+       "within 2 cm of the floor (holosoma's contact threshold)"},
+      {"zmp_margin_max", "max ZMP margin (m) ↓",
+       "the largest distance of the zero-moment point (whole-body dynamics) outside the "
+       "support polygon of the contact feet over every scored frame; <= 0: always inside"},
   };
   return columns;
 }
@@ -96,6 +126,14 @@ std::string ConventionsSentence(const EvalTable& t) {
          "diversity are recomputed from the shard samples (float32) by the robot's FK.";
 }
 
+std::string FeasibilitySentence() {
+  return "Conventions of holosoma_retargeting's evaluation (evaluation/eval_retargeting.py), with "
+         "the robot's collision capsules as its geometry and the retargeting's contact labels as "
+         "the human contacts; durations, sliding and preservation are frame-weighted over the "
+         "scored sequences, depths are pooled over the penetrating frames, maxima are over all "
+         "scored frames. Per-sequence values come from each variant's retarget_metrics stage.";
+}
+
 }  // namespace
 
 json EvalJson(const EvalTable& t, const EvalDescription& d) {
@@ -118,6 +156,7 @@ json EvalJson(const EvalTable& t, const EvalDescription& d) {
   out["units"] = UnitsJson();
   json definitions = json::object();
   for (const Column& c : Columns()) definitions[c.key] = c.definition;
+  for (const Column& c : FeasibilityColumns()) definitions[c.key] = c.definition;
   out["definitions"] = definitions;
   json variants = json::array();
   for (size_t i = 0; i < t.rows.size(); ++i) {
@@ -126,6 +165,7 @@ json EvalJson(const EvalTable& t, const EvalDescription& d) {
     v["label"] = row.label;
     v["job"] = i < d.job_files.size() ? d.job_files[i] : "";
     for (const std::string& key : EvalMetricKeys()) v[key] = NumberOrNull(row.Get(key));
+    for (const std::string& key : FeasibilityKeys()) v[key] = NumberOrNull(row.Get(key));
     v["fps_source"] = row.fps_source;
     v["units"] = UnitsJson();
     v["sequences"] = t.ids.size();
@@ -165,6 +205,22 @@ std::string EvalMarkdown(const EvalTable& t, const EvalDescription& d) {
   for (const Column& c : Columns()) {
     md += std::string("- **") + c.heading + "**: " + c.definition + ".\n";
   }
+  md += "\n## Physical feasibility (OmniRetarget / holosoma)\n\n| variant |";
+  rule = "|---|";
+  for (const Column& c : FeasibilityColumns()) {
+    md += std::string(" ") + c.heading + " |";
+    rule += "---:|";
+  }
+  md += "\n" + rule + "\n";
+  for (const EvalRow& row : t.rows) {
+    md += "| " + row.label + " |";
+    for (const Column& c : FeasibilityColumns()) md += " " + Cell(row.Get(c.key)) + " |";
+    md += "\n";
+  }
+  md += "\n" + FeasibilitySentence() + "\n\n";
+  for (const Column& c : FeasibilityColumns()) {
+    md += std::string("- **") + c.heading + "**: " + c.definition + ".\n";
+  }
   return md;
 }
 
@@ -194,11 +250,28 @@ std::string EvalHtmlSection(const EvalTable& t, const EvalDescription& d) {
        "<td>–</td><td>–</td><td>–</td><td class=\"num\">" +
        EscapeXml(Cell(t.human.align)) +
        "</td><td>–</td><td>–</td><td>–</td><td>–</td><td>–</td></tr>\n</table>\n";
+  h += "<h3>Physical feasibility (OmniRetarget / holosoma)</h3>\n<table id=\"feasibility-table\">"
+       "<tr><th>variant</th>";
+  for (const Column& c : FeasibilityColumns()) {
+    h += "<th title=\"" + EscapeXml(c.definition) + "\">" + EscapeXml(c.heading) + "</th>";
+  }
+  h += "</tr>\n";
+  for (const EvalRow& row : t.rows) {
+    h += "<tr data-variant=\"" + EscapeXml(row.label) + "\"><td>" + EscapeXml(row.label) + "</td>";
+    for (const Column& c : FeasibilityColumns()) {
+      h += "<td class=\"num\">" + EscapeXml(Cell(row.Get(c.key))) + "</td>";
+    }
+    h += "</tr>\n";
+  }
+  h += "</table>\n<p>" + EscapeXml(FeasibilitySentence()) + "</p>\n";
   h += "<p>" + EscapeXml(HumanSentence(t)) + "</p>\n<p>" + EscapeXml(ConventionsSentence(t)) +
        " The sections above describe the run of the first variant (" +
        EscapeXml(t.rows.empty() ? "" : t.rows.front().label) +
        "); each variant's own report is linked from its row.</p>\n<ul>";
   for (const Column& c : Columns()) {
+    h += "<li><b>" + EscapeXml(c.heading) + "</b>: " + EscapeXml(c.definition) + ".</li>";
+  }
+  for (const Column& c : FeasibilityColumns()) {
     h += "<li><b>" + EscapeXml(c.heading) + "</b>: " + EscapeXml(c.definition) + ".</li>";
   }
   h += "</ul>";

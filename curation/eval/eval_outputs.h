@@ -9,6 +9,8 @@
 //    "units": {key: unit}, "definitions": {key: text},
 //    "variants": [{"label", "job", "g_mpjpe", "foot_contact_distance", "skating_velocity",
 //                  "align", "ncc", "jerk", "joint_violation", "diversity", "fps", "fps_source",
+//                  the feasibility keys (FeasibilityKeys(): "penetration_ground_duration", ...,
+//                  "zmp_margin_max"),
 //                  "units": {key: unit}, "sequences", "frames", "align_scored", "align_skipped",
 //                  "run": {"kept", "dropped", "failed"}}, ...]}
 //   Undefined values (NaN) are null. Everything but `fps` / `fps_source` is a pure function of

@@ -151,6 +151,55 @@ struct WeightedMean {
   double Mean() const { return weight > 0.0 ? sum / weight : kNaN; }
 };
 
+// The largest defined value of `name` over the rows (NaN when none).
+struct Largest {
+  double value = kNaN;
+  void Add(const json& metrics, const char* name) {
+    if (!metrics.contains(name) || !metrics[name].is_number()) return;
+    const double v = metrics[name].get<double>();
+    if (std::isnan(v)) return;
+    if (std::isnan(value) || v > value) value = v;
+  }
+};
+
+// The feasibility table of one variant (eval_table.h) from its retarget_metrics values.
+std::map<std::string, double> FeasibilityColumns(const VariantListing& listing,
+                                                 const std::vector<std::string>& scored) {
+  std::map<std::string, double> out;
+  for (const char* kind : {"ground", "self"}) {
+    const std::string p = std::string("penetration_") + kind;
+    WeightedMean duration, depth;
+    Largest largest;
+    for (const std::string& key : scored) {
+      const KeptRow& kept = listing.kept.at(key);
+      const double w = static_cast<double>(kept.frames);
+      duration.Add(kept.metrics, (p + "_frac").c_str(), w);
+      const json& frac = kept.metrics.contains(p + "_frac") ? kept.metrics[p + "_frac"] : json();
+      if (frac.is_number() && frac.get<double>() > 0.0) {
+        depth.Add(kept.metrics, (p + "_depth_m").c_str(), frac.get<double>() * w);
+      }
+      largest.Add(kept.metrics, (p + "_max_m").c_str());
+    }
+    out[p + "_duration"] = duration.Mean();
+    // No penetrating frame at all: the mean depth is undefined, not 0.
+    out[p + "_depth"] = depth.Mean();
+    out[p + "_max"] = largest.value;
+  }
+  WeightedMean sliding, preservation;
+  Largest zmp;
+  for (const std::string& key : scored) {
+    const KeptRow& kept = listing.kept.at(key);
+    const double w = static_cast<double>(kept.frames);
+    sliding.Add(kept.metrics, "sliding_frac", w);
+    preservation.Add(kept.metrics, "contact_preservation", w);
+    zmp.Add(kept.metrics, "zmp_margin_max_m");
+  }
+  out["sliding_duration"] = sliding.Mean();
+  out["contact_preservation"] = preservation.Mean();
+  out["zmp_margin_max"] = zmp.value;
+  return out;
+}
+
 // Positions (T, 3·J) of the SMPL-X joints `joints` over frames [begin, end), pelvis-relative.
 Eigen::MatrixXd HumanRelative(const retarget::HumanKeypoints& human, const std::vector<int>& joints,
                               int begin, int end) {
@@ -292,6 +341,19 @@ const std::vector<std::string>& EvalMetricKeys() {
   return keys;
 }
 
+const std::vector<std::string>& FeasibilityKeys() {
+  static const std::vector<std::string> keys = {"penetration_ground_duration",
+                                                "penetration_ground_depth",
+                                                "penetration_ground_max",
+                                                "penetration_self_duration",
+                                                "penetration_self_depth",
+                                                "penetration_self_max",
+                                                "sliding_duration",
+                                                "contact_preservation",
+                                                "zmp_margin_max"};
+  return keys;
+}
+
 const std::vector<std::pair<std::string, std::string>>& EvalUnits() {
   static const std::vector<std::pair<std::string, std::string>> units = {
       {"g_mpjpe", "m"},
@@ -302,7 +364,16 @@ const std::vector<std::pair<std::string, std::string>>& EvalUnits() {
       {"jerk", "m/s^3"},
       {"joint_violation", "rad"},
       {"diversity", "m"},
-      {"fps", "frames/s"}};
+      {"fps", "frames/s"},
+      {"penetration_ground_duration", "1 (fraction of frames)"},
+      {"penetration_ground_depth", "m"},
+      {"penetration_ground_max", "m"},
+      {"penetration_self_duration", "1 (fraction of frames)"},
+      {"penetration_self_depth", "m"},
+      {"penetration_self_max", "m"},
+      {"sliding_duration", "1 (fraction of contact frames)"},
+      {"contact_preservation", "1 (fraction of contact frames)"},
+      {"zmp_margin_max", "m"}};
   return units;
 }
 
@@ -316,6 +387,7 @@ double EvalRow::Get(const std::string& key) const {
   if (key == "joint_violation") return joint_violation;
   if (key == "diversity") return diversity;
   if (key == "fps") return fps;
+  if (auto it = feasibility.find(key); it != feasibility.end()) return it->second;
   throw Error("eval: no metric '" + key + "'");
 }
 
@@ -474,6 +546,7 @@ EvalTable ComputeEvalTable(const EvalTableInputs& in) {
     row.jerk = jerk.Mean();
     row.ncc = ncc.Mean();
     row.joint_violation = violation.Mean();
+    row.feasibility = FeasibilityColumns(listing, scored);
 
     // Pass 1: this variant's per-link mean speed over the scored samples, and the diversity.
     retarget::MeanSpeedAccumulator speed;

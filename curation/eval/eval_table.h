@@ -29,6 +29,18 @@
 //   diversity
 //       L1 diversity Σ S / Σ T (metrics.md) of the same 7 pelvis-relative link positions from
 //       the shard samples.
+//   the feasibility table (FeasibilityKeys(); OmniRetarget / holosoma, filters/
+//   feasibility_metrics.h), from the same retarget_metrics values:
+//       penetration_{ground,self}_duration  frame-weighted mean of penetration_*_frac: the
+//                                    fraction of all scored frames deeper than 1 cm
+//       penetration_{ground,self}_depth     mean depth over those penetrating frames (each
+//                                    sequence's penetration_*_depth_m weighted by its
+//                                    penetrating frames), as holosoma pools per-frame maxima
+//       penetration_{ground,self}_max       the largest penetration_*_max_m
+//       sliding_duration, contact_preservation  frame-weighted means of sliding_frac and
+//                                    contact_preservation
+//       zmp_margin_max                      the largest zmp_margin_max_m (m outside the support
+//                                    polygon; <= 0: the ZMP stayed inside everywhere)
 //   human (the source, one row for all variants: the reference retargeting should approach)
 //       align: BC of the 13 upper-body joints U with BEAT2's mean joint speeds (the code of
 //       record, HumanAlign); align_links: the like-for-like figure, BC of the 7 joints the
@@ -46,6 +58,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -92,7 +105,9 @@ struct EvalTableInputs {
 // The nine columns' keys, in table order (fps is filled in by the caller: it is a property of
 // the runs, not of the outputs).
 const std::vector<std::string>& EvalMetricKeys();
-// Key -> unit, e.g. "g_mpjpe" -> "m".
+// The feasibility table's keys, in table order.
+const std::vector<std::string>& FeasibilityKeys();
+// Key -> unit, e.g. "g_mpjpe" -> "m" (both tables' keys).
 const std::vector<std::pair<std::string, std::string>>& EvalUnits();
 
 struct EvalRow {
@@ -100,11 +115,13 @@ struct EvalRow {
   double g_mpjpe = 0, foot_contact_distance = 0, skating_velocity = 0, align = 0, ncc = 0, jerk = 0,
          joint_violation = 0, diversity = 0;
   double fps = 0;
+  // The feasibility table: FeasibilityKeys() -> value (NaN when undefined).
+  std::map<std::string, double> feasibility;
   std::string fps_source;                     // "run" or "stats" (see eval_runner.h)
   int64_t align_scored = 0;                   // samples with a defined BC
   int64_t align_skipped = 0;                  // samples of T <= 2M or without onsets
   int64_t kept = 0, dropped = 0, failed = 0;  // the whole run's counts
-  // Value of one of EvalMetricKeys() (fps included).
+  // Value of one of EvalMetricKeys() (fps included) or FeasibilityKeys().
   double Get(const std::string& key) const;
 };
 

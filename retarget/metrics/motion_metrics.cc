@@ -72,13 +72,16 @@ Eigen::VectorXd GlobalMpjpePerKeypoint(const std::vector<Eigen::Vector3d>& p_W_r
 }
 
 JointViolation JointLimitViolation(const Eigen::MatrixXd& q, const Eigen::VectorXd& lower,
-                                   const Eigen::VectorXd& upper, double range_scale) {
+                                   const Eigen::VectorXd& upper, double range_scale,
+                                   double tolerance_rad) {
   const Eigen::Index N = q.cols();
   Check(lower.size() == N && upper.size() == N,
         "joint violation: q has " + std::to_string(N) + " joints, limits " +
             std::to_string(lower.size()) + " lower / " + std::to_string(upper.size()) + " upper");
   Check(range_scale > 0.0 && std::isfinite(range_scale),
         "joint violation: range_scale must be positive, got " + std::to_string(range_scale));
+  Check(tolerance_rad >= 0.0 && std::isfinite(tolerance_rad),
+        "joint violation: tolerance_rad must be >= 0, got " + std::to_string(tolerance_rad));
   for (Eigen::Index i = 0; i < N; ++i) {
     Check(!(lower[i] > upper[i]), "joint violation: joint " + std::to_string(i) +
                                       " has lower limit " + std::to_string(lower[i]) +
@@ -97,7 +100,7 @@ JointViolation JointLimitViolation(const Eigen::MatrixXd& q, const Eigen::Vector
                     std::to_string(i));
       }
       const double beyond = std::max({0.0, range_scale * lower[i] - v, v - range_scale * upper[i]});
-      if (beyond > 0.0) {
+      if (beyond > tolerance_rad) {
         frame_violates = true;
         sum += beyond;
         ++violating;
@@ -182,6 +185,80 @@ double Jerk(const Eigen::MatrixXd& p_W_points, double fps) {
     }
   }
   return sum / static_cast<double>((T - 3) * E);
+}
+
+PenetrationSummary SummarizePenetration(const std::vector<double>& depth_m, double tolerance_m) {
+  Check(tolerance_m >= 0.0, "penetration: tolerance_m must be >= 0");
+  PenetrationSummary out;
+  double sum = 0.0;
+  for (size_t t = 0; t < depth_m.size(); ++t) {
+    const double d = depth_m[t];
+    Check(!std::isnan(d), "penetration: depth of frame " + std::to_string(t) + " is NaN");
+    out.max_m = std::max(out.max_m, d);
+    if (d > tolerance_m) {
+      ++out.frames;
+      sum += d;
+    }
+  }
+  out.duration = depth_m.empty() ? 0.0 : static_cast<double>(out.frames) / depth_m.size();
+  out.depth_m = out.frames > 0 ? sum / out.frames : std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
+namespace {
+
+void CheckFeet(const Eigen::MatrixXd& per_foot, Eigen::Index feet, const Eigen::MatrixXd& contacts,
+               const char* what) {
+  Check(contacts.rows() == per_foot.rows() && contacts.cols() == feet,
+        std::string(what) + ": " + std::to_string(per_foot.rows()) + " frames of " +
+            std::to_string(feet) + " feet but contacts are " + std::to_string(contacts.rows()) +
+            " x " + std::to_string(contacts.cols()));
+}
+
+}  // namespace
+
+double FootSlidingDuration(const Eigen::MatrixXd& p_W_toes, const Eigen::MatrixXd& contacts,
+                           double step_threshold_m) {
+  CheckTrajectory(p_W_toes, "foot sliding");
+  Check(step_threshold_m > 0.0, "foot sliding: step_threshold_m must be > 0");
+  const Eigen::Index F = p_W_toes.cols() / 3;
+  CheckFeet(p_W_toes, F, contacts, "foot sliding");
+  int64_t sticking = 0, sliding = 0;
+  for (Eigen::Index t = 0; t < p_W_toes.rows(); ++t) {
+    bool any_contact = false, any_slide = false;
+    for (Eigen::Index f = 0; f < F; ++f) {
+      if (!(contacts(t, f) > 0.5)) continue;
+      any_contact = true;
+      if (t == 0) continue;
+      const Eigen::Vector2d step = p_W_toes.block<1, 2>(t, 3 * f).transpose() -
+                                   p_W_toes.block<1, 2>(t - 1, 3 * f).transpose();
+      if (step.norm() > step_threshold_m) any_slide = true;
+    }
+    sticking += any_contact ? 1 : 0;
+    sliding += any_slide ? 1 : 0;
+  }
+  return sticking > 0 ? static_cast<double>(sliding) / static_cast<double>(sticking)
+                      : std::numeric_limits<double>::quiet_NaN();
+}
+
+double ContactPreservation(const Eigen::MatrixXd& sole_z, const Eigen::MatrixXd& contacts,
+                           double distance_threshold_m, double ground_z) {
+  Check(sole_z.allFinite(), "contact preservation: sole heights must be finite");
+  CheckFeet(sole_z, sole_z.cols(), contacts, "contact preservation");
+  int64_t frames = 0, kept = 0;
+  for (Eigen::Index t = 0; t < sole_z.rows(); ++t) {
+    bool any = false, all_touch = true;
+    for (Eigen::Index f = 0; f < sole_z.cols(); ++f) {
+      if (!(contacts(t, f) > 0.5)) continue;
+      any = true;
+      if (sole_z(t, f) - ground_z > distance_threshold_m) all_touch = false;
+    }
+    if (!any) continue;
+    ++frames;
+    kept += all_touch ? 1 : 0;
+  }
+  return frames > 0 ? static_cast<double>(kept) / static_cast<double>(frames)
+                    : std::numeric_limits<double>::quiet_NaN();
 }
 
 double L1DiversitySum(const Eigen::MatrixXd& X) {

@@ -18,8 +18,11 @@
 //            pelvis or torso) against the *scaled* human keypoints.
 //   Joint violation: per entry v[t, i] = max(0, l_i − q[t, i], q[t, i] − u_i) (rad) with limits
 //            l = s·lower, u = s·upper; s = range_scale, 1 for the URDF limits (PHUMA reports at
-//            s = 0.98, scaling about zero as it does). Reported: max, mean over all T·N entries,
-//            mean over the violating entries, and the fraction of frames with any v > 0.
+//            s = 0.98, scaling about zero as it does). An entry violates when v > tolerance
+//            (kJointViolationTolerance, 1e-9 rad: a float rounding such as 5.6e-17 rad at a
+//            limit the solver clamps to is not a violation); entries within it count as 0.
+//            Reported: max, mean over all T·N entries, mean over the violating entries, and the
+//            fraction of frames with any violating entry.
 //   Foot contact distance (PHUMA): mean of |z − ground_z| over the (frame, foot point) pairs
 //            whose *human* foot is in contact (contact value > 0.5), m. Points are the robot's
 //            toe and heel points; each point names its contact column (e.g. 0 left, 1 right as
@@ -30,6 +33,23 @@
 //   Jerk     (PBHC eval_smoothness): ‖p[t+3] − 3p[t+2] + 3p[t+1] − p[t]‖·fps³ for t = 0..T−4,
 //            mean over those frames and the effectors (wrists and feet), m/s³, at the stated
 //            fps (the third forward difference: exact for cubics, p = a t³ gives 6‖a‖).
+//   Penetration (holosoma `evaluate_penetration`, OmniRetarget's table): from the per-frame
+//            deepest penetration (m; ground: how far the lowest point of the robot's collision
+//            geometry is below the floor, self: the deepest interpenetrating capsule pair), a
+//            frame penetrates when that depth exceeds the tolerance (holosoma: 0.01 m).
+//            Duration = penetrating frames / T; depth = mean over the penetrating frames of their
+//            depth (holosoma concatenates the per-frame maxima and takes their mean); max = the
+//            largest depth of any frame (0 when nothing penetrates).
+//   Foot sliding duration (holosoma `detect_foot_sliding`): per foot, its toe's horizontal
+//            displacement since the previous frame ‖p_xy(t) − p_xy(t−1)‖ (0 at t = 0); the foot
+//            slides at t when it is labelled in contact and that displacement exceeds
+//            step_threshold (holosoma: 0.01 m per frame, 0.3 m/s at 30 fps). Duration = frames
+//            on which some foot slides / frames on which some foot is in contact (NaN: none).
+//   Contact preservation (holosoma `evaluate_terrain_contact_precision`, with the floor as the
+//            terrain): over the frames with some foot labelled in contact, the fraction on which
+//            every such foot's lowest sole point is within distance_threshold of the floor
+//            (z − ground_z <= 0.02 m, holosoma's contact threshold; below the floor counts as
+//            touching). NaN when no frame has a contact.
 //   L1 diversity (BEAT2 / EMAGE `L1div`): per sequence X (T, D) of joint positions,
 //            S = Σ_t Σ_d |X[t, d] − mean_t X[·, d]|; corpus L1div = Σ S / Σ T
 //            (L1DiversityAccumulator). EMAGE feeds the 55 SMPL-X joints evaluated with zero
@@ -61,16 +81,20 @@ Eigen::VectorXd GlobalMpjpePerKeypoint(const std::vector<Eigen::Vector3d>& p_W_r
 struct JointViolation {
   double max_rad = 0.0;             // largest v
   double mean_rad = 0.0;            // mean v over all T·N entries (0 inside the limits)
-  double mean_violating_rad = 0.0;  // mean v over the entries with v > 0 (0 when none)
-  double frame_fraction = 0.0;      // frames with any v > 0, over T
+  double mean_violating_rad = 0.0;  // mean v over the violating entries (0 when none)
+  double frame_fraction = 0.0;      // frames with any v > tolerance, over T
   int violating_frames = 0;
   int worst_joint = -1;  // column of max_rad; −1 when nothing is violated
 };
 
+// An overshoot up to this (rad) is rounding, not a violation.
+inline constexpr double kJointViolationTolerance = 1e-9;
+
 // q (T, N) rad; lower, upper: N values with lower <= upper. T = 0 gives all zeros. Throws
-// Error for mismatched sizes, lower > upper, range_scale <= 0 or non-finite q.
+// Error for mismatched sizes, lower > upper, range_scale <= 0, tolerance < 0 or non-finite q.
 JointViolation JointLimitViolation(const Eigen::MatrixXd& q, const Eigen::VectorXd& lower,
-                                   const Eigen::VectorXd& upper, double range_scale = 1.0);
+                                   const Eigen::VectorXd& upper, double range_scale = 1.0,
+                                   double tolerance_rad = kJointViolationTolerance);
 
 // Foot contact distance (m). p_W_points (T, 3P); point_contact: P column indices into
 // human_contacts (T, F). NaN when no pair is in contact.
@@ -84,6 +108,32 @@ double SkatingVelocity(const Eigen::MatrixXd& p_W_points, double fps, double gro
 
 // Mean jerk (m/s³) of the effector trajectories p_W_points (T, 3E) at fps. NaN when T < 4.
 double Jerk(const Eigen::MatrixXd& p_W_points, double fps);
+
+// holosoma's penetration tolerance and contact threshold, its per-frame sliding step (m).
+inline constexpr double kPenetrationTolerance = 0.01;
+inline constexpr double kContactPreservationDistance = 0.02;
+inline constexpr double kSlidingStep = 0.01;
+
+struct PenetrationSummary {
+  double duration = 0.0;  // penetrating frames / T (0 for T = 0)
+  int frames = 0;         // penetrating frames
+  double depth_m = 0.0;   // mean depth over the penetrating frames; NaN when there are none
+  double max_m = 0.0;     // largest depth of any frame, >= 0
+};
+// depth_m: per frame, the deepest penetration (m; <= 0 when nothing penetrates). Throws Error
+// for a NaN depth or a negative tolerance.
+PenetrationSummary SummarizePenetration(const std::vector<double>& depth_m,
+                                        double tolerance_m = kPenetrationTolerance);
+
+// p_W_toes (T, 3F): each foot's toe point; contacts (T, F): the feet's contact labels (> 0.5 in
+// contact). Throws Error for mismatched sizes or step_threshold_m <= 0.
+double FootSlidingDuration(const Eigen::MatrixXd& p_W_toes, const Eigen::MatrixXd& contacts,
+                           double step_threshold_m = kSlidingStep);
+
+// sole_z (T, F): each foot's lowest sole point height (m); contacts (T, F) as above.
+double ContactPreservation(const Eigen::MatrixXd& sole_z, const Eigen::MatrixXd& contacts,
+                           double distance_threshold_m = kContactPreservationDistance,
+                           double ground_z = 0.0);
 
 // S of one sequence X (T, D): Σ_t Σ_d |X[t, d] − mean_t X[·, d]| (0 for T = 0).
 double L1DiversitySum(const Eigen::MatrixXd& X);

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "curation/core/products.h"
+#include "filters/feasibility_metrics.h"
 #include "retarget/ground_contact.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
@@ -52,6 +53,10 @@ class RetargetMetricsStage : public curation::Stage {
       foot_points_.push_back(robot_->feet[f].heel);
       foot_side_.push_back(static_cast<int>(f));
       foot_side_.push_back(static_cast<int>(f));
+    }
+    if (!robot_->collision_path.empty()) {
+      collision_ = std::make_unique<filters::CollisionModel>(
+          filters::CollisionModel::Load(robot_->collision_path, model));
     }
   }
 
@@ -121,6 +126,8 @@ class RetargetMetricsStage : public curation::Stage {
     m["foot_contact_m"] = FootContactDistance(feet, foot_side_, human_contacts, 0.0);
     m["skating_mps"] = SkatingVelocity(feet, fps, 0.0, skating_threshold_);
     m["jerk_mps3"] = Jerk(effectors, fps);
+    // OmniRetarget / holosoma feasibility figures and the worst ZMP margin.
+    filters::AddFeasibilityMetrics(*robot_, collision_.get(), traj, human_contacts, &m);
     // L1 diversity of this sequence, S / T (metrics.md; the corpus value is Σ S / Σ T), over the
     // pelvis-relative positions of the upper-body links, and of the same 7 human joints.
     m["l1_diversity_robot"] = T > 0 ? L1DiversitySum(upper_rel) / T : kNaN;
@@ -177,6 +184,7 @@ class RetargetMetricsStage : public curation::Stage {
   const double skating_threshold_;
   std::shared_ptr<const RetargetSetup> setup_;
   const KeypointMap* map_ = nullptr;  // setup_->map
+  std::unique_ptr<filters::CollisionModel> collision_;  // null: the robot declares no capsules
   std::vector<int> mpjpe_keypoints_, upper_frames_, jerk_frames_, foot_points_, foot_side_;
 };
 

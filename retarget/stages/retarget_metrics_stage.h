@@ -22,6 +22,9 @@
 //                       joint times that limb's scale (a per-sequence stand-in for the corpus
 //                       mean `ikeer eval` uses)
 //   align_human_links   the human's BC over the same 7 joints: the like-for-like reference
+//   penetration_ground_*, penetration_self_*, sliding_frac, contact_preservation,
+//   zmp_margin_max_m    OmniRetarget / holosoma feasibility figures and the worst ZMP margin
+//                       (filters/feasibility_metrics.h has their definitions)
 //   l1_diversity_robot, l1_diversity_human  L1 diversity S / T of this sequence (metrics.md;
 //                       corpus value Σ S / Σ T) over the pelvis-relative positions of those 7
 //                       links / joints (m)

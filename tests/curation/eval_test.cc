@@ -346,6 +346,38 @@ TEST(EvalE2E, RunsTheVariantsAndWritesTheTable) {
       }
     }
 
+    // The feasibility table: frame-weighted durations, depths pooled over the penetrating
+    // frames, maxima over the sequences (eval_table.h).
+    for (const char* kind : {"ground", "self"}) {
+      const std::string p = std::string("penetration_") + kind;
+      double frames_sum = 0, pen_frames = 0, depth_sum = 0, largest = -1e300;
+      for (const std::string& id : common) {
+        const json& m = manifests[v].at(id)["metrics"]["retarget_metrics"];
+        const double w = manifests[v].at(id)["frames"].get<double>();
+        ASSERT_TRUE(m[p + "_frac"].is_number()) << p;
+        frames_sum += w;
+        pen_frames += m[p + "_frac"].get<double>() * w;
+        if (m[p + "_frac"].get<double>() > 0) {
+          depth_sum += m[p + "_depth_m"].get<double>() * m[p + "_frac"].get<double>() * w;
+        }
+        largest = std::max(largest, m[p + "_max_m"].get<double>());
+      }
+      EXPECT_NEAR(row[p + "_duration"].get<double>(), pen_frames / frames_sum, 1e-12) << p;
+      if (pen_frames == 0) {
+        EXPECT_TRUE(row[p + "_depth"].is_null()) << p;
+      } else {
+        EXPECT_NEAR(row[p + "_depth"].get<double>(), depth_sum / pen_frames, 1e-12) << p;
+      }
+      EXPECT_DOUBLE_EQ(row[p + "_max"].get<double>(), largest) << p;
+      EXPECT_TRUE(row["units"].contains(p + "_duration"));
+    }
+    for (const char* key : {"sliding_duration", "contact_preservation", "zmp_margin_max"}) {
+      ASSERT_TRUE(row.contains(key)) << key;
+      EXPECT_TRUE(row[key].is_number()) << key;  // the demo speakers stand on both feet
+    }
+    EXPECT_GE(row["contact_preservation"].get<double>(), 0.0);
+    EXPECT_LE(row["contact_preservation"].get<double>(), 1.0);
+
     // Align and diversity: numpy from the shard samples.
     const testing::SampleSet samples = testing::ReadAllSamples(out / "variants" / labels[v]);
     json input = {{"fps", 30.0}, {"samples", json::array()}};
@@ -391,6 +423,8 @@ TEST(EvalE2E, RunsTheVariantsAndWritesTheTable) {
   EXPECT_THAT(md, HasSubstr("| ik_only | "));
   EXPECT_THAT(md, HasSubstr("| refine_fast | "));
   EXPECT_THAT(md, HasSubstr("| human source, code of record |"));
+  EXPECT_THAT(md, HasSubstr("## Physical feasibility (OmniRetarget / holosoma)"));
+  EXPECT_THAT(md, HasSubstr("| max self-penetration (m) ↓ |"));
   EXPECT_THAT(md, HasSubstr("`ikeer eval " + (dir / "eval.yaml").string() + "`"));
   const std::string html = ReadTextFile(out / "report.html");
   EXPECT_THAT(html, HasSubstr("<section id=\"eval\" class=\"extra\"><h2>Evaluation</h2>"));

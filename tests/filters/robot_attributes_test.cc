@@ -9,6 +9,7 @@
 // inequality for shifted keypoints.
 #include "filters/robot_attributes_stage.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -310,15 +311,21 @@ TEST_F(RobotAttributesTest, StandingStillIsKeptAndSlidingFeetSkate) {
   ASSERT_EQ(slide.decision, Decision::kDrop);
   EXPECT_EQ(slide.reason, "skating");
   EXPECT_NEAR(slide.metrics.at("skating_mps"), 0.5, 1e-9);
-  // Lifted 0.1 m: never on the floor, skating undefined (NaN), which is not a failure.
+  // Lifted 0.1 m: never on the floor, skating undefined (NaN), which is not a failure. The
+  // retargeting labelled no foot in contact, so nothing supports the robot either.
   for (int t = 0; t < T(); ++t) {
     SetFrame(&seq, t, StandingG1(G1(), 0.0, Eigen::Vector3d(0.5 * t / fps, 0, 0.1)));
   }
+  seq.robot.contacts = Eigen::MatrixXd::Zero(T(), 2);
   const StageResult air = Run(seq, kStandingRelax);
   EXPECT_EQ(air.decision, Decision::kKeep) << air.reason << ": " << air.details;
   EXPECT_TRUE(std::isnan(air.metrics.at("skating_mps")));
   EXPECT_DOUBLE_EQ(air.metrics.at("balance_support_frac"), 0.0);
   EXPECT_TRUE(std::isnan(air.metrics.at("com_outside_max_m")));
+  EXPECT_TRUE(std::isnan(air.metrics.at("zmp_margin_max_m")));
+  // Without contact labels at all, support falls back to the sole height (2.5 mm): none either.
+  seq.robot.contacts.resize(0, 0);
+  EXPECT_DOUBLE_EQ(Run(seq, kStandingRelax).metrics.at("balance_support_frac"), 0.0);
 }
 
 TEST_F(RobotAttributesTest, LeaningOverTheToesLosesBalance) {
@@ -375,10 +382,13 @@ TEST_F(RobotAttributesTest, LeaningOverTheToesLosesBalance) {
               outside, com_up.x(), x_toe);
   ASSERT_GT(outside, 0.12);
 
-  // Frames [60, 150) leaning (3 s at 30 fps >= balance_min_s = 2 s), upright elsewhere.
+  // Frames [60, 150) leaning (3 s at 30 fps >= balance_min_s = 2 s), upright elsewhere; both
+  // feet labelled in contact throughout. The static model tests the CoM projection.
   Sequence seq = *clean_;
+  seq.robot.contacts = Eigen::MatrixXd::Ones(T(), 2);
   for (int t = 0; t < T(); ++t) SetFrame(&seq, t, t >= 60 && t < 150 ? lean : up);
-  const StageResult r = Run(seq, kStandingRelax);
+  const std::vector<std::string> kStatic = Concat(kStandingRelax, {"balance_model=static"});
+  const StageResult r = Run(seq, kStatic);
   ASSERT_EQ(r.decision, Decision::kDrop) << r.details;
   EXPECT_EQ(r.reason, "balance");
   EXPECT_NEAR(r.metrics.at("com_outside_max_m"), outside, 1e-9);
@@ -386,11 +396,43 @@ TEST_F(RobotAttributesTest, LeaningOverTheToesLosesBalance) {
   ExpectRanges(r.bad_frames, {{60, 150}});
   // A shorter lean (1 s), or a margin beyond the overshoot, keeps it.
   for (int t = 0; t < T(); ++t) SetFrame(&seq, t, t >= 60 && t < 90 ? lean : up);
-  EXPECT_EQ(Run(seq, kStandingRelax).decision, Decision::kKeep);
+  EXPECT_EQ(Run(seq, kStatic).decision, Decision::kKeep);
   for (int t = 0; t < T(); ++t) SetFrame(&seq, t, t >= 60 && t < 150 ? lean : up);
-  EXPECT_EQ(Run(seq, Concat(kStandingRelax, {"balance_margin_m=" + std::to_string(outside + 0.01)}))
-                .decision,
-            Decision::kKeep);
+  EXPECT_EQ(
+      Run(seq, Concat(kStatic, {"balance_margin_m=" + std::to_string(outside + 0.01)})).decision,
+      Decision::kKeep);
+
+  // The dynamic model (default): while the lean is held nothing accelerates, so the ZMP is the
+  // CoM projection and the same frames are off balance; only the frames next to the two
+  // instantaneous jumps (a 0.6 rad step in one frame) see the accelerations.
+  const StageResult z = Run(seq, kStandingRelax);
+  ASSERT_EQ(z.decision, Decision::kDrop) << z.details;
+  EXPECT_EQ(z.reason, "balance");
+  EXPECT_THAT(z.details, ::testing::HasSubstr("zero-moment point"));
+  ASSERT_EQ(z.bad_frames.size(), 1u);
+  EXPECT_LE(std::abs(z.bad_frames[0].begin - 60), 2);
+  EXPECT_LE(std::abs(z.bad_frames[0].end - 150), 2);
+  EXPECT_GE(z.metrics.at("zmp_margin_max_m"), outside - 1e-9);
+}
+
+// A robot standing on its feet while its arms swing fast: the CoM stays over the feet, but the
+// momentum of the arms moves the ZMP. Cross-checked against the static model on the same motion
+// and against the ZMP of filters/balance.h.
+TEST_F(RobotAttributesTest, ZmpMarginIsReportedAndMatchesTheBalanceModule) {
+  Sequence seq = *clean_;
+  seq.robot.contacts = Eigen::MatrixXd::Ones(T(), 2);
+  const Standing up = StandingG1(G1(), 0.0);
+  const int j = Model().JointIndex("left_shoulder_pitch_joint");
+  for (int t = 0; t < T(); ++t) {
+    SetFrame(&seq, t, up);
+    seq.robot.q(t, j) = 0.8 * std::sin(2 * M_PI * 2.0 * t / seq.robot.fps);
+  }
+  const StageResult r = Run(seq, kStandingRelax);
+  const BalanceTrace trace = MeasureBalance(G1(), seq.robot, 0.0025);
+  EXPECT_NEAR(r.metrics.at("zmp_margin_max_m"), trace.zmp_outside_max(), 1e-12);
+  EXPECT_NEAR(r.metrics.at("com_outside_max_m"), trace.com_outside_max(), 1e-12);
+  // The swing moves the ZMP by more than it moves the CoM projection.
+  EXPECT_GT(r.metrics.at("zmp_margin_max_m"), r.metrics.at("com_outside_max_m") + 0.005);
 }
 
 TEST_F(RobotAttributesTest, FirstFailingCheckInOrderGivesTheReason) {

@@ -92,6 +92,25 @@ TEST(JointLimitViolationTest, HandDerivedOvershoots) {
   EXPECT_NEAR(s.mean_rad, (0.22 + 0.5 + 0.12 + 0.02 + 0.04) / 8.0, 1e-12);
 }
 
+TEST(JointLimitViolationTest, RoundingAtTheLimitIsNotAViolation) {
+  // A solver clamps to the limit and the float pipeline lands 5.6e-17 rad (2 ulp) beyond it:
+  // not a violating frame at the default tolerance (1e-9 rad); 1e-6 rad beyond is one.
+  Eigen::MatrixXd q(3, 1);
+  q << std::nextafter(0.25, 1.0), -0.25 - 5.6e-17, 0.25 + 1e-6;
+  ASSERT_LT(q(1, 0), -0.25);  // representable: the overshoot is really there
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, -0.25);
+  const Eigen::VectorXd hi = Eigen::VectorXd::Constant(1, 0.25);
+  const JointViolation v = JointLimitViolation(q, lo, hi);
+  EXPECT_EQ(v.violating_frames, 1);
+  EXPECT_NEAR(v.max_rad, 1e-6, 1e-15);
+  EXPECT_NEAR(v.mean_rad, 1e-6 / 3.0, 1e-15);
+  EXPECT_NEAR(v.mean_violating_rad, 1e-6, 1e-15);
+  // Tolerance 0 counts every overshoot (the strict reading); a negative one is an error.
+  EXPECT_EQ(JointLimitViolation(q, lo, hi, 1.0, 0.0).violating_frames, 3);
+  EXPECT_THAT([&] { JointLimitViolation(q, lo, hi, 1.0, -1.0); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("tolerance_rad must be >= 0")));
+}
+
 TEST(JointLimitViolationTest, InsideLimitsAndBadInput) {
   const Eigen::MatrixXd q = Eigen::MatrixXd::Zero(10, 3);
   const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(3), hi = Eigen::VectorXd::Ones(3);
@@ -235,6 +254,59 @@ TEST(JerkTest, QuadraticHasNoJerkAndShortIsNaN) {
   EXPECT_NEAR(Jerk(p, 30.0), 0.0, 1e-9);
   EXPECT_TRUE(std::isnan(Jerk(p.topRows(3), 30.0)));
   EXPECT_FALSE(std::isnan(Jerk(p.topRows(4), 30.0)));
+}
+
+// ---------------------------------------------------------------- holosoma feasibility
+
+TEST(PenetrationTest, DurationDepthAndMaxByHand) {
+  // 5 frames: depths 0 (touching), 0.02, 0.005 (within the 1 cm tolerance), 0.04, −0.1 (gap).
+  const PenetrationSummary s = SummarizePenetration({0.0, 0.02, 0.005, 0.04, -0.1});
+  EXPECT_EQ(s.frames, 2);
+  EXPECT_DOUBLE_EQ(s.duration, 0.4);
+  EXPECT_NEAR(s.depth_m, 0.03, 1e-15);
+  EXPECT_DOUBLE_EQ(s.max_m, 0.04);
+  const PenetrationSummary none = SummarizePenetration({-0.1, 0.004});
+  EXPECT_EQ(none.frames, 0);
+  EXPECT_EQ(none.duration, 0.0);
+  EXPECT_TRUE(std::isnan(none.depth_m));  // undefined, never 0
+  EXPECT_DOUBLE_EQ(none.max_m, 0.004);
+  EXPECT_EQ(SummarizePenetration({}).duration, 0.0);
+  EXPECT_THAT(
+      [] {
+        SummarizePenetration({0.0, NAN});
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("frame 1 is NaN")));
+}
+
+TEST(FootSlidingTest, ContactFramesWithAToeStepOverOneCentimetre) {
+  // Two feet, 5 frames. Left toe steps 0, 0.02, 0.005, 0.03 (m per frame, along x); right toe
+  // still. Left in contact on frames 0-2, right on frames 3-4: contact frames 0..4 (5); sliding
+  // on frame 1 (left, 2 cm) only — frame 3's 3 cm step is the left foot's, not in contact.
+  Eigen::MatrixXd toes = Eigen::MatrixXd::Zero(5, 6);
+  const double x[] = {0.0, 0.02, 0.025, 0.055, 0.055};
+  for (int t = 0; t < 5; ++t) toes(t, 0) = x[t];
+  Eigen::MatrixXd contacts = Eigen::MatrixXd::Zero(5, 2);
+  contacts.block(0, 0, 3, 1).setOnes();
+  contacts.block(3, 1, 2, 1).setOnes();
+  EXPECT_DOUBLE_EQ(FootSlidingDuration(toes, contacts), 1.0 / 5.0);
+  // Vertical motion is not sliding.
+  Eigen::MatrixXd lift = Eigen::MatrixXd::Zero(5, 6);
+  for (int t = 0; t < 5; ++t) lift(t, 2) = 0.1 * t;
+  EXPECT_EQ(FootSlidingDuration(lift, Eigen::MatrixXd::Ones(5, 2)), 0.0);
+  EXPECT_TRUE(std::isnan(FootSlidingDuration(toes, Eigen::MatrixXd::Zero(5, 2))));
+  EXPECT_THAT([&] { FootSlidingDuration(toes, Eigen::MatrixXd::Ones(4, 2)); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("contacts are 4 x 2")));
+}
+
+TEST(ContactPreservationTest, EveryContactFootWithinTwoCentimetres) {
+  // Lowest sole heights per frame (left, right); contacts: frame 0 both (0.01, 0.03: the right
+  // is 3 cm up -> lost), frame 1 left only (0.015 -> kept; the right's 0.5 does not count),
+  // frame 2 none (not counted), frame 3 right (−0.01, below the floor -> touching).
+  Eigen::MatrixXd z(4, 2), c(4, 2);
+  z << 0.01, 0.03, 0.015, 0.5, 0.3, 0.3, 0.2, -0.01;
+  c << 1, 1, 1, 0, 0, 0, 0, 1;
+  EXPECT_DOUBLE_EQ(ContactPreservation(z, c), 2.0 / 3.0);
+  EXPECT_TRUE(std::isnan(ContactPreservation(z, Eigen::MatrixXd::Zero(4, 2))));
 }
 
 // ---------------------------------------------------------------- L1 diversity
