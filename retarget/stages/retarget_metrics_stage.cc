@@ -183,7 +183,7 @@ class RetargetMetricsStage : public curation::Stage {
   const BeatMode mode_;
   const double skating_threshold_;
   std::shared_ptr<const RetargetSetup> setup_;
-  const KeypointMap* map_ = nullptr;  // setup_->map
+  const KeypointMap* map_ = nullptr;                    // setup_->map
   std::unique_ptr<filters::CollisionModel> collision_;  // null: the robot declares no capsules
   std::vector<int> mpjpe_keypoints_, upper_frames_, jerk_frames_, foot_points_, foot_side_;
 };
