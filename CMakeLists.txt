@@ -26,6 +26,9 @@ find_package(LibArchive REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+# The URDF's document order (urdfdom does not keep it) for the simulator body order of the
+# tracking exports; urdfdom itself is built on it.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 for content, config and shard hashes
 
@@ -42,6 +45,7 @@ add_library(ikeer_third_party INTERFACE)
 target_link_libraries(ikeer_third_party INTERFACE
   Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json
   SQLite::SQLite3 LibArchive::LibArchive PkgConfig::SNDFILE PkgConfig::SAMPLERATE
+  PkgConfig::TINYXML
   Threads::Threads OpenSSL::Crypto ${CMAKE_DL_LIBS})
 target_include_directories(ikeer_third_party SYSTEM INTERFACE
   ${urdfdom_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})

@@ -7,6 +7,7 @@
 
 #include "curation/core/diagnostics.h"
 #include "curation/core/products.h"
+#include "curation/exports/sample_exports.h"
 #include "curation/stage_graph.h"
 #include "io/hash.h"
 
@@ -36,7 +37,12 @@ const ParamDecls& OutputDecls() {
         .Int("shard_max_samples", 0, 0, 1'000'000'000, "most samples per shard (0 = no limit)")
         .Bool("write_audio", true, "store the audio span of each sample (.audio.wav)")
         .Bool("reports", true, "write reports/<id>.json for every sequence")
-        .Bool("gmr_export", false, "also write a GMR-compatible .npz per kept sequence");
+        .Bool("gmr_export", false, "also write a GMR-compatible .npz per kept sequence")
+        .StringList("exports", {},
+                    "per-sample files for tracking-policy trainers: gmr_npz, gmr_pkl (GMR's "
+                    "pickle), csv (retargeted CSV), tracking_npz (mjlab/BeyondMimic motion)")
+        .Double("tracking_fps", 50.0, 1.0, 1000.0,
+                "frame rate of the tracking_npz export (csv_to_npz's --output_fps)");
     return d;
   }();
   return decls;
@@ -482,6 +488,27 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
     job.output.write_audio = p.GetBool("write_audio");
     job.output.reports = p.GetBool("reports");
     job.output.gmr_export = p.GetBool("gmr_export");
+    job.output.tracking_fps = p.GetDouble("tracking_fps");
+    // Canonical: known names in ExportFormatNames() order, gmr_npz folded into gmr_export (so
+    // `exports: [gmr_npz]` and `gmr_export: true` are the same job and hash).
+    const std::vector<std::string>& asked = p.GetStringList("exports");
+    for (size_t i = 0; i < asked.size(); ++i) {
+      if (IsExportFormat(asked[i])) continue;
+      std::string known;
+      for (const std::string& f : ExportFormatNames()) known += (known.empty() ? "" : ", ") + f;
+      const YAML::Node list = n.IsMap() ? n["exports"] : YAML::Node();
+      d.Add(list.IsSequence() && i < list.size() ? list[i] : list,
+            "output.exports[" + std::to_string(i) + "]",
+            "unknown export '" + asked[i] + "' (known: " + known + ")");
+    }
+    for (const std::string& f : ExportFormatNames()) {
+      if (std::find(asked.begin(), asked.end(), f) == asked.end()) continue;
+      if (f == "gmr_npz") {
+        job.output.gmr_export = true;
+      } else {
+        job.output.exports.push_back(f);
+      }
+    }
   }
   {
     Params p = ResolveParams(RunDecls(), root["run"], "run", &d);
@@ -526,6 +553,12 @@ nlohmann::json JobConfig::SemanticJson() const {
                  {"write_audio", output.write_audio},
                  {"reports", output.reports},
                  {"gmr_export", output.gmr_export}};
+  // Only when asked for, so jobs without them keep their hash (and outputs).
+  if (!output.exports.empty()) j["output"]["exports"] = output.exports;
+  if (std::find(output.exports.begin(), output.exports.end(), "tracking_npz") !=
+      output.exports.end()) {
+    j["output"]["tracking_fps"] = output.tracking_fps;
+  }
   if (trim.enabled()) {
     j["trim"] = {{"policy", trim.policy},
                  {"min_piece_s", trim.min_piece_s},

@@ -22,7 +22,12 @@
 //       needs: [load]                         # optional; default: the stage written before it
 //       params: {max_float_s: 1.0}
 //   output:   {dir: out/demo, shard_max_mb: 256, shard_max_samples: 0, write_audio: true,
-//              reports: true, gmr_export: false}
+//              reports: true, gmr_export: false, exports: [gmr_pkl, csv, tracking_npz],
+//              tracking_fps: 50}
+//
+// `output.exports` (curation/exports/sample_exports.h) writes per-sample files that
+// tracking-policy trainers read: gmr_npz (the same as gmr_export: true), gmr_pkl, csv,
+// tracking_npz (resampled to tracking_fps).
 //   run:      {threads: 0, progress: auto}
 //   trim:     {policy: drop, min_piece_s: 4.0, margin_s: 0.5, max_depth: 3}
 //
@@ -77,7 +82,10 @@ struct OutputConfig {
   int64_t shard_max_samples = 0;  // 0 = no limit
   bool write_audio = true;
   bool reports = true;
-  bool gmr_export = false;
+  bool gmr_export = false;  // also set by `exports: [gmr_npz]`
+  // The other exports, known names in ExportFormatNames() order (gmr_npz is gmr_export).
+  std::vector<std::string> exports;
+  double tracking_fps = 50.0;
 };
 
 struct RunConfig {

@@ -396,7 +396,8 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   ectx.corpus_root = opened.corpus->root();
   ectx.write_audio = job.output.write_audio;
   ectx.robot = resources.robot.get();
-  ectx.gmr_export = job.output.gmr_export;
+  ectx.exports = MakeExportSettings(job.output.exports, job.output.gmr_export,
+                                    job.output.tracking_fps, ectx.robot);
 
   int threads = options.threads >= 0 ? options.threads : static_cast<int>(job.run.threads);
   if (threads <= 0) threads = omp_get_num_procs();

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "curation/core/sequence.h"
+#include "curation/exports/sample_exports.h"
 #include "curation/shard_writer.h"
 
 namespace ikeer::retarget {
@@ -43,9 +44,10 @@ struct EncodeContext {
   std::vector<std::string> joint_names;  // robot joints in q order
   std::string corpus_root;               // source paths are written relative to it
   bool write_audio = true;
-  // GMR-compatible export (`output.gmr_export`): needs the robot for body positions.
+  // The robot, for the exports' kinematics; and which exports to write (`output.exports`, see
+  // curation/exports/sample_exports.h).
   const retarget::RobotDescription* robot = nullptr;
-  bool gmr_export = false;
+  ExportSettings exports;
 };
 
 // Final decision of a sequence: the first drop/fail outcome, else keep.
@@ -88,20 +90,12 @@ struct EncodedSequence {
   std::vector<ShardSample> samples;  // kept sequences with a robot trajectory; one per piece
   nlohmann::json report;             // reports/<id>.json
   nlohmann::json row;                // manifest row (kept) or rejected row
-  // Extra files of kept samples, relative to the output folder (e.g. the GMR export
-  // "gmr/<key>.npz"), written atomically at commit.
+  // Extra files of kept samples, relative to the output folder (the exports, e.g.
+  // "exports/csv/<key>.csv"), written atomically at commit.
   std::vector<std::pair<std::string, std::string>> side_files;
   // One line for the run log when the sequence was trimmed (empty otherwise).
   std::string trim_note;
 };
-
-// The GMR layout many tracking-policy trainers read (YanjieZe/GMR's pickle, as .npz):
-//   fps () float64; root_pos (T,3) float64 (m, W); root_rot (T,4) float64 (x, y, z, w);
-//   dof_pos (T,29) float64 (rad, SDK order); dof_names (29,) <U; link_body_list (B,) <U (the
-//   robot's moving bodies in model order, root first); local_body_pos (T,B,3) float64: each
-//   body's origin in the root frame, p_RB = R_WRᵀ (p_WB − p_WR).
-std::string EncodeGmrNpz(const retarget::RobotTrajectory& robot, int begin, int end,
-                         const retarget::RobotDescription& description);
 
 EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx);
 

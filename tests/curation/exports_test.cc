@@ -1,0 +1,546 @@
+// The exports for tracking-policy trainers (curation/exports/): GMR's pickle, the retargeted
+// CSV and the mjlab / BeyondMimic tracking npz. The oracles are outside the code under test:
+// CPython's own pickler and `pickle.load`, `np.loadtxt`, `np.arange` / `np.gradient`, a numpy
+// forward kinematics written here from the URDF's XML, and the MJCF of ../shared for the order
+// of bodies and joints.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "common/run_fixture.h"
+#include "common/test_util.h"
+#include "curation/exports/model_order.h"
+#include "curation/exports/python_pickle.h"
+#include "curation/exports/tracking_motion.h"
+#include "io/error.h"
+#include "retarget/robot_description.h"
+#include "retarget/robot_trajectory.h"
+
+namespace ikeer::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using curation::PickleWriter;
+
+void WriteBytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+const retarget::RobotDescription& G1() {
+  static const retarget::RobotDescription g1 =
+      retarget::LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml");
+  return g1;
+}
+
+// ---- the pickle writer -------------------------------------------------------------------
+
+// Byte for byte what CPython writes (protocol 3, memo removed by pickletools.optimize) for the
+// same dict, and what pickle.load gives back.
+TEST(PickleWriter, WritesWhatCPythonWrites) {
+  ScratchDir dir("pickle");
+  const std::vector<double> a64 = {0.0, -1.5, 3.25, 1e-300, 123456.789, -0.0};
+  const std::vector<float> a32(100, 0.5f);  // 400 bytes: BINBYTES rather than SHORT_BINBYTES
+  PickleWriter w;
+  w.BeginDict();
+  w.Str("fps");
+  w.Int(30);
+  w.Str("big");
+  w.Int(70000);
+  w.Str("neg");
+  w.Int(-5);
+  w.Str("rate");
+  w.Float(2.5);
+  w.Str("names");
+  w.StrList({"pelvis", "left_hip_pitch_link", "Ünï"});
+  w.Str("none");
+  w.None();
+  w.Str("flag");
+  w.Bool(true);
+  w.Str("a64");
+  w.Float64Array({2, 3}, a64);
+  w.EndDict();
+  WriteBytes(dir / "a.pkl", w.Finish());
+  PickleWriter w32;
+  w32.BeginDict();
+  w32.Str("a32");
+  w32.Float32Array({4, 5, 5}, a32);
+  w32.EndDict();
+  WriteBytes(dir / "b.pkl", w32.Finish());
+
+  const std::string script = R"PY(
+import io, pickle, pickletools, sys
+import numpy as np
+d = sys.argv[1]
+a = open(d + "/a.pkl", "rb").read()
+b = open(d + "/b.pkl", "rb").read()
+ga, gb = pickle.loads(a), pickle.loads(b)
+want_a = {"fps": 30, "big": 70000, "neg": -5, "rate": 2.5,
+          "names": ["pelvis", "left_hip_pitch_link", "Ünï"], "none": None, "flag": True,
+          "a64": np.array([[0.0, -1.5, 3.25], [1e-300, 123456.789, -0.0]])}
+want_b = {"a32": np.full((4, 5, 5), 0.5, dtype=np.float32)}
+assert list(ga) == list(want_a), list(ga)
+for k, v in want_a.items():
+    if isinstance(v, np.ndarray):
+        assert type(ga[k]) is np.ndarray and ga[k].dtype == v.dtype and ga[k].shape == v.shape
+        assert np.array_equal(ga[k], v) and ga[k].flags.writeable and ga[k].flags.c_contiguous
+        assert np.signbit(ga[k][1, 2])
+    else:
+        assert type(ga[k]) is type(v) and ga[k] == v, (k, ga[k])
+assert gb["a32"].dtype == np.float32 and np.array_equal(gb["a32"], want_b["a32"])
+# The same bytes CPython's pickler writes (its memo entries removed).
+for name, got, want in (("a", a, want_a), ("b", b, want_b)):
+    ref = pickletools.optimize(pickle.dumps(want, protocol=3))
+    assert got == ref, (name, got.hex(), ref.hex())
+    pickletools.dis(got, out=io.StringIO())   # well-formed: stack and marks balance
+print("PICKLE OK")
+)PY";
+  CommandResult py = RunPython(script, dir.path().string());
+  EXPECT_EQ(py.exit_code, 0) << py.output;
+  EXPECT_THAT(py.output, ::testing::HasSubstr("PICKLE OK"));
+}
+
+TEST(PickleWriter, RejectsMisuse) {
+  PickleWriter a;
+  EXPECT_THROW(a.EndDict(), Error);
+  PickleWriter b;
+  b.BeginDict();
+  b.Str("key without value");
+  EXPECT_THROW(b.EndDict(), Error);
+  PickleWriter c;
+  c.BeginList();
+  EXPECT_THROW(c.Finish(), Error);
+  PickleWriter d;
+  EXPECT_THROW(d.Float64Array({2, 2}, {1.0, 2.0, 3.0}), Error);
+}
+
+// ---- csv_to_npz's frame count ---------------------------------------------------------------
+
+TEST(TrackingMotion, FrameCountIsCsvToNpzRule) {
+  std::ostringstream want;
+  const std::vector<std::pair<double, double>> rates = {{30, 50}, {30, 30}, {120, 50},
+                                                        {25, 50}, {60, 50}, {30, 60}};
+  for (const auto& [in, out] : rates) {
+    for (int T = 2; T <= 400; ++T) want << curation::TrackingFrameCount(T, in, out) << " ";
+    want << "\n";
+  }
+  // The same numbers from numpy: len(np.arange(0, duration, 1 / fps_out)) with csv_to_npz's
+  // duration = (frames - 1) * (1 / fps_in).
+  const std::string script = R"PY(
+import numpy as np
+for fin, fout in ((30, 50), (30, 30), (120, 50), (25, 50), (60, 50), (30, 60)):
+    print(" ".join(str(len(np.arange(0, (T - 1) * (1.0 / fin), 1.0 / fout))) for T in range(2, 401)) + " ")
+)PY";
+  CommandResult py = RunPython(script);
+  ASSERT_EQ(py.exit_code, 0) << py.output;
+  EXPECT_EQ(py.output, want.str());
+  EXPECT_EQ(curation::TrackingFrameCount(300, 30, 50), 499);  // 9.9667 s at 50 fps
+  EXPECT_EQ(curation::TrackingFrameCount(1, 30, 50), 1);
+}
+
+// ---- the body / joint order --------------------------------------------------------------
+
+// A robot whose URDF document order differs from both the alphabetical order (urdfdom's) and the
+// configured q order: the export must follow the document.
+TEST(ModelOrder, FollowsUrdfDocumentOrderNotJointConfig) {
+  ScratchDir dir("order");
+  const std::string urdf = R"(<robot name="toy">
+  <link name="base"/><link name="z_arm"/><link name="z_hand"/><link name="a_leg"/>
+  <link name="fixed_plate"/><link name="m_toe"/>
+  <joint name="z_shoulder" type="revolute"><parent link="base"/><child link="z_arm"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="z_wrist" type="revolute"><parent link="z_arm"/><child link="z_hand"/>
+    <origin xyz="0 0 -0.3"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="a_hip" type="continuous"><parent link="base"/><child link="a_leg"/>
+    <origin xyz="0 0.1 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="plate" type="fixed"><parent link="a_leg"/><child link="fixed_plate"/></joint>
+  <joint name="m_ankle" type="revolute"><parent link="fixed_plate"/><child link="m_toe"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>)";
+  WriteTextFile(dir / "toy.urdf", urdf);
+  retarget::RobotDescription robot;
+  robot.urdf_path = dir / "toy.urdf";
+  retarget::RobotModelOptions options;
+  options.joint_order = {"m_ankle", "a_hip", "z_wrist", "z_shoulder"};
+  robot.model = retarget::RobotModel::FromUrdfFile(robot.urdf_path.string(), options);
+  const curation::ModelOrder order = curation::SimulatorModelOrder(robot);
+  EXPECT_EQ(order.body_names,
+            (std::vector<std::string>{"base", "z_arm", "z_hand", "a_leg", "m_toe"}));
+  EXPECT_EQ(order.joint_names,
+            (std::vector<std::string>{"z_shoulder", "z_wrist", "a_hip", "m_ankle"}));
+  EXPECT_EQ(order.joints, (std::vector<int>{3, 2, 1, 0}));  // q indices of those joints
+}
+
+// The G1's bodies and joints in the order of Unitree's MJCF (what mjlab's G1 loads), and for the
+// G1 that joint order is the SDK order of robot.yaml.
+TEST(ModelOrder, G1MatchesTheMjcf) {
+  const curation::ModelOrder order = curation::SimulatorModelOrder(G1());
+  EXPECT_EQ(order.joint_names, G1().joint_names);
+  ASSERT_EQ(order.body_names.size(), 30u);
+  EXPECT_EQ(order.body_names.front(), "pelvis");
+  if (SharedDir().empty()) GTEST_SKIP() << "../shared not present: MJCF comparison skipped";
+  const fs::path mjcf = SharedDir() / "robots/unitree_g1/g1_29dof.xml";
+  ASSERT_TRUE(fs::exists(mjcf)) << mjcf;
+  const std::string script = R"PY(
+import sys, xml.etree.ElementTree as ET
+world = ET.parse(sys.argv[1]).getroot().find("worldbody")
+print("B " + " ".join(b.get("name") for b in world.iter("body")))
+print("J " + " ".join(j.get("name") for j in world.iter("joint") if j.get("type") != "free"))
+)PY";
+  CommandResult py = RunPython(script, mjcf.string());
+  ASSERT_EQ(py.exit_code, 0) << py.output;
+  std::string bodies = "B", joints = "J";
+  for (const std::string& b : order.body_names) bodies += " " + b;
+  for (const std::string& j : order.joint_names) joints += " " + j;
+  EXPECT_EQ(py.output, bodies + "\n" + joints + "\n");
+}
+
+// ---- the tracking motion on an analytic trajectory --------------------------------------
+
+// Root moving at constant velocity and yaw rate, joints as sines: the root's velocities are
+// known exactly, and every body's J·q̇ velocity must match central differences of its FK
+// positions (which a missing root twist or a wrong joint column would break by m/s).
+TEST(TrackingMotion, VelocitiesMatchTheMotion) {
+  const retarget::RobotDescription& g1 = G1();
+  const int T = 91;  // 3 s at 30 fps
+  retarget::RobotTrajectory r;
+  r.fps = 30.0;
+  r.p_WR.resize(T, 3);
+  r.q.resize(T, g1.model.num_q());
+  const Eigen::Vector3d v(0.4, -0.2, 0.05);
+  const double yaw_rate = 1.3;
+  for (int t = 0; t < T; ++t) {
+    const double s = t / r.fps;
+    r.p_WR.row(t) = (Eigen::Vector3d(0, 0, 0.8) + v * s).transpose();
+    r.R_WR.emplace_back(Eigen::AngleAxisd(yaw_rate * s, Eigen::Vector3d::UnitZ()) *
+                        Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
+    for (int j = 0; j < r.q.cols(); ++j) r.q(t, j) = 0.5 * std::sin(2.0 * s + 0.4 * j);
+  }
+  const curation::ModelOrder order = curation::SimulatorModelOrder(g1);
+  const curation::TrackingMotion m = curation::ComputeTrackingMotion(r, 0, T, g1, order, 50.0);
+  ASSERT_EQ(m.frames, curation::TrackingFrameCount(T, 30.0, 50.0));
+  ASSERT_EQ(m.frames, 150);
+  const int B = static_cast<int>(order.bodies.size());
+  const double dt = 1.0 / 50.0;
+  auto at = [&](const std::vector<float>& a, int i, int b, int c, int width = 3) {
+    return static_cast<double>(a[(static_cast<size_t>(i) * B + b) * width + c]);
+  };
+  double worst_v = 0, worst_w = 0, fastest = 0;
+  for (int i = 0; i < m.frames; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(at(m.body_lin_vel_w, i, 0, c), v(c), 1e-5);
+      EXPECT_NEAR(at(m.body_ang_vel_w, i, 0, c), c == 2 ? yaw_rate : 0.0, 1e-5) << i;
+    }
+    if (i == 0 || i + 1 == m.frames) continue;
+    for (int b = 0; b < B; ++b) {
+      for (int c = 0; c < 3; ++c) {
+        const double fd =
+            (at(m.body_pos_w, i + 1, b, c) - at(m.body_pos_w, i - 1, b, c)) / (2 * dt);
+        worst_v = std::max(worst_v, std::abs(fd - at(m.body_lin_vel_w, i, b, c)));
+        fastest = std::max(fastest, std::abs(fd));
+      }
+      // Angular velocity from neighbouring orientations: log(R(i+1) R(i-1)ᵀ) / 2dt.
+      auto quat = [&](int k) {
+        return Eigen::Quaterniond(at(m.body_quat_w, k, b, 0, 4), at(m.body_quat_w, k, b, 1, 4),
+                                  at(m.body_quat_w, k, b, 2, 4), at(m.body_quat_w, k, b, 3, 4));
+      };
+      const Eigen::AngleAxisd d(quat(i + 1).normalized() * quat(i - 1).normalized().conjugate());
+      const Eigen::Vector3d w_fd = d.axis() * d.angle() / (2 * dt);
+      for (int c = 0; c < 3; ++c) {
+        worst_w = std::max(worst_w, std::abs(w_fd(c) - at(m.body_ang_vel_w, i, b, c)));
+      }
+    }
+  }
+  EXPECT_GT(fastest, 1.0);   // the hands sweep at over 1 m/s: the check has teeth
+  EXPECT_LT(worst_v, 5e-3);  // m/s: second-order difference error at 50 fps
+  EXPECT_LT(worst_w, 5e-3);  // rad/s
+  std::cout << "worst |J qdot - finite difference|: " << worst_v << " m/s, " << worst_w
+            << " rad/s; fastest body " << fastest << " m/s\n";
+}
+
+// ---- a whole run: every export read back by Python --------------------------------------
+
+constexpr const char* kExportsReader = R"PY(
+import glob, io, json, os, pickle, pickletools, sys, tarfile
+import xml.etree.ElementTree as ET
+import numpy as np
+
+out, urdf_path, mjcf_path = sys.argv[1], sys.argv[2], (sys.argv[3] if len(sys.argv) > 3 else "")
+
+# --- numpy forward kinematics straight from the URDF's XML (an oracle independent of ikeer) ---
+def rpy(r, p, y):
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([[cy*cp, cy*sp*sr - sy*cr, cy*sp*cr + sy*sr],
+                     [sy*cp, sy*sp*sr + cy*cr, sy*sp*cr - cy*sr],
+                     [-sp, cp*sr, cp*cr]])
+def rodrigues(axis, angle):  # (N,) angles -> (N,3,3)
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+robot = ET.parse(urdf_path).getroot()
+joints = []
+for j in robot.findall("joint"):
+    o = j.find("origin")
+    xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+    r_p_y = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+    ax = j.find("axis")
+    joints.append(dict(name=j.get("name"), type=j.get("type"), parent=j.find("parent").get("link"),
+                       child=j.find("child").get("link"), xyz=np.array(xyz), R=rpy(*r_p_y),
+                       axis=[float(v) for v in (ax.get("xyz") if ax is not None else "1 0 0").split()]))
+children = {j["child"] for j in joints}
+root = [l.get("name") for l in robot.findall("link") if l.get("name") not in children][0]
+def quat_wxyz_to_R(q):
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack([np.stack([1-2*(y*y+z*z), 2*(x*y-w*z), 2*(x*z+w*y)], -1),
+                     np.stack([2*(x*y+w*z), 1-2*(x*x+z*z), 2*(y*z-w*x)], -1),
+                     np.stack([2*(x*z-w*y), 2*(y*z+w*x), 1-2*(x*x+y*y)], -1)], 1)
+def fk(p_WR, R_WR, q_by_name):  # -> {link: (p (N,3), R (N,3,3))}
+    X = {root: (p_WR, R_WR)}
+    pending = list(joints)
+    while pending:
+        for j in list(pending):
+            if j["parent"] not in X: continue
+            p, R = X[j["parent"]]
+            Rj = R @ j["R"]
+            pj = p + np.einsum("nij,j->ni", R, j["xyz"])
+            if j["type"] in ("revolute", "continuous"):
+                Rj = Rj @ rodrigues(j["axis"], q_by_name[j["name"]])
+            X[j["child"]] = (pj, Rj)
+            pending.remove(j)
+    return X
+def same_rotation(qa, qb, tol):  # quaternions up to sign
+    return np.abs(np.abs(np.sum(qa * qb, -1)) - 1).max() < tol
+
+# --- the run's samples and listings ---
+samples = {}
+for path in sorted(glob.glob(os.path.join(out, "shards", "*.tar"))):
+    with tarfile.open(path) as tar:
+        for m in tar.getmembers():
+            key, ext = m.name.split(".", 1)
+            samples.setdefault(key, {})[ext] = tar.extractfile(m).read()
+manifest = [json.loads(l) for l in open(os.path.join(out, "manifest.jsonl"))]
+entries = {s["key"]: s for row in manifest for s in row["samples"]}
+assert set(entries) == set(samples) and samples
+formats = {"gmr_pkl": ".pkl", "csv": ".csv", "tracking_npz": ".npz"}
+for d in formats:
+    files = os.listdir(os.path.join(out, "exports", d))
+    assert sorted(files) == sorted(k + formats[d] for k in samples), (d, files)  # no temporaries
+
+ALLOWED = {("numpy.core.multiarray", "_reconstruct"), ("numpy", "ndarray"), ("numpy", "dtype")}
+class OnlyNumpy(pickle.Unpickler):
+    def find_class(self, module, name):
+        assert (module, name) in ALLOWED, (module, name)
+        return super().find_class(module, name)
+
+worst_fd, worst_fd_w, fastest = 0.0, 0.0, 0.0
+for key, m in samples.items():
+    meta = json.loads(m["json"])
+    T, fps = meta["frames"], meta["fps"]
+    sdk = meta["joint_names"]
+    dof = np.load(io.BytesIO(m["dof.npy"]))
+    root_pos = np.load(io.BytesIO(m["root_pos.npy"]))
+    root_quat = np.load(io.BytesIO(m["root_quat.npy"]))
+    e = entries[key]["exports"]
+    assert e == {"gmr_pkl": "exports/gmr_pkl/%s.pkl" % key, "csv": "exports/csv/%s.csv" % key,
+                 "tracking_npz": "exports/tracking_npz/%s.npz" % key}, e
+
+    # GMR pickle: plain pickle.load, numpy classes only.
+    raw = open(os.path.join(out, e["gmr_pkl"]), "rb").read()
+    g = OnlyNumpy(io.BytesIO(raw)).load()
+    assert g.keys() == pickle.loads(raw).keys()
+    pickletools.dis(raw, out=io.StringIO())
+    assert list(g) == ["fps", "root_pos", "root_rot", "dof_pos", "local_body_pos", "link_body_list"]
+    assert type(g["fps"]) is int and g["fps"] == 30
+    bodies = g["link_body_list"]
+    assert type(bodies) is list and all(type(b) is str for b in bodies) and bodies[0] == "pelvis"
+    B = len(bodies)
+    for k, shape in (("root_pos", (T, 3)), ("root_rot", (T, 4)), ("dof_pos", (T, 29)),
+                     ("local_body_pos", (T, B, 3))):
+        a = g[k]
+        assert type(a) is np.ndarray and a.dtype == np.float64 and a.shape == shape, (k, a.shape)
+        assert a.flags.writeable and a.flags.c_contiguous
+    assert np.allclose(g["root_pos"], root_pos, atol=1e-6)
+    assert np.allclose(g["root_rot"], root_quat, atol=1e-6)      # both (x, y, z, w)
+    assert (g["root_rot"][:, 3] >= 0).all()
+
+    # Tracking npz: keys, dtypes, shapes.
+    t = np.load(os.path.join(out, e["tracking_npz"]))            # allow_pickle=False
+    assert set(t.files) == {"fps", "joint_pos", "joint_vel", "body_pos_w", "body_quat_w",
+                            "body_lin_vel_w", "body_ang_vel_w", "joint_names", "body_names"}, t.files
+    assert t["fps"].shape == (1,) and t["fps"].dtype == np.float64 and t["fps"][0] == 50.0
+    names, tbodies = list(t["joint_names"]), list(t["body_names"])
+    assert tbodies == bodies
+    if mjcf_path:  # the joint and body axes are the MJCF's (mjlab's G1) order
+        world = ET.parse(mjcf_path).getroot().find("worldbody")
+        assert tbodies == [b.get("name") for b in world.iter("body")]
+        assert names == [j.get("name") for j in world.iter("joint") if j.get("type") != "free"]
+    col = [sdk.index(n) for n in names]                          # model order -> SDK column
+    assert np.allclose(g["dof_pos"], dof[:, col], atol=1e-6)     # pickle: model order
+    dt = 1.0 / 50
+    N = len(np.arange(0, (T - 1) * (1.0 / fps), dt))             # csv_to_npz's frame count
+    for k, shape in (("joint_pos", (N, 29)), ("joint_vel", (N, 29)), ("body_pos_w", (N, B, 3)),
+                     ("body_quat_w", (N, B, 4)), ("body_lin_vel_w", (N, B, 3)),
+                     ("body_ang_vel_w", (N, B, 3))):
+        assert t[k].dtype == np.float32 and t[k].shape == shape, (k, t[k].dtype, t[k].shape)
+
+    # CSV: no header, [root_pos | root_quat xyzw | dof (SDK order)], exact doubles.
+    c = np.loadtxt(os.path.join(out, e["csv"]), delimiter=",")
+    assert c.shape == (T, 7 + 29), c.shape
+    assert np.array_equal(c[:, 0:3], g["root_pos"]) and np.array_equal(c[:, 3:7], g["root_rot"])
+    assert np.array_equal(c[:, 7:][:, col], g["dof_pos"])
+    assert np.allclose(c[:, 7:], dof, atol=1e-6) and np.allclose(c[:, 3:7], root_quat, atol=1e-6)
+
+    # local_body_pos = R_WRᵀ (p_WB − p_WR), from the numpy FK of the source frames.
+    qn = {n: g["dof_pos"][:, i] for i, n in enumerate(names)}
+    R_src = quat_wxyz_to_R(c[:, [6, 3, 4, 5]])
+    Xs = fk(c[:, :3], R_src, qn)
+    for i, b in enumerate(bodies):
+        want = np.einsum("nji,nj->ni", R_src, Xs[b][0] - c[:, :3])
+        assert np.abs(g["local_body_pos"][:, i] - want).max() < 1e-9, b
+
+    # csv_to_npz's resampling of that CSV, redone in numpy: lerp, slerp (short arc).
+    dur = (T - 1) * (1.0 / fps)
+    x = np.arange(0, dur, dt) / dur * (T - 1)
+    i0 = np.floor(x).astype(int); i1 = np.minimum(i0 + 1, T - 1); bl = (x - i0)[:, None]
+    pos = c[i0, :3] * (1 - bl) + c[i1, :3] * bl
+    jp = c[i0, 7:] * (1 - bl) + c[i1, 7:] * bl
+    qa, qb = c[i0][:, [6, 3, 4, 5]], c[i1][:, [6, 3, 4, 5]]
+    d = np.sum(qa * qb, -1); qb = np.where(d[:, None] < 0, -qb, qb); d = np.abs(d)
+    th = np.arccos(np.clip(d, -1, 1)); st = np.sin(th)
+    wa = np.where(st > 1e-9, np.sin((1 - bl[:, 0]) * th) / np.where(st > 1e-9, st, 1), 1 - bl[:, 0])
+    wb = np.where(st > 1e-9, np.sin(bl[:, 0] * th) / np.where(st > 1e-9, st, 1), bl[:, 0])
+    quat = wa[:, None] * qa + wb[:, None] * qb
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    assert np.allclose(t["joint_pos"], jp[:, col], atol=1e-5)
+    assert np.allclose(t["joint_vel"], np.gradient(jp, dt, axis=0)[:, col], atol=1e-3, rtol=1e-5)
+    assert np.allclose(t["body_pos_w"][:, 0], pos, atol=1e-5)
+    assert same_rotation(t["body_quat_w"][:, 0].astype(float), quat, 1e-6)   # (w, x, y, z)
+    assert (t["body_quat_w"][..., 0] >= 0).all()
+    assert np.allclose(t["body_lin_vel_w"][:, 0], np.gradient(pos, dt, axis=0), atol=1e-4)
+    # Root angular velocity: log(q(i+1) q(i-1)*) / 2dt, ends repeated (their _so3_derivative).
+    def qmul(a, b):
+        w1, x1, y1, z1 = a.T; w2, x2, y2, z2 = b.T
+        return np.stack([w1*w2 - x1*x2 - y1*y2 - z1*z2, w1*x2 + x1*w2 + y1*z2 - z1*y2,
+                         w1*y2 - x1*z2 + y1*w2 + z1*x2, w1*z2 + x1*y2 - y1*x2 + z1*w2], 1)
+    def log(q):
+        q = np.where(q[:, :1] < 0, -q, q); s = np.linalg.norm(q[:, 1:], axis=1)
+        ang = 2 * np.arctan2(s, q[:, 0])
+        return q[:, 1:] * np.where(s > 1e-12, ang / np.where(s > 1e-12, s, 1), 2.0)[:, None]
+    conj = quat * np.array([1, -1, -1, -1])
+    w = log(qmul(quat[2:], conj[:-2])) / (2 * dt)
+    w = np.concatenate([w[:1], w, w[-1:]])
+    assert np.allclose(t["body_ang_vel_w"][:, 0], w, atol=1e-4)
+
+    # Every body: FK of the resampled state (numpy, from the URDF) ...
+    X = fk(pos, quat_wxyz_to_R(quat), {n: jp[:, sdk.index(n)] for n in names})
+    for i, b in enumerate(bodies):
+        assert np.abs(t["body_pos_w"][:, i] - X[b][0]).max() < 2e-5, b
+        R = X[b][1]
+        Rq = quat_wxyz_to_R(t["body_quat_w"][:, i].astype(float))
+        assert np.abs(Rq - R).max() < 1e-5, b
+    # ... and its velocity J·q̇ agrees with central differences of its positions.
+    P = t["body_pos_w"].astype(float)
+    fd = (P[2:] - P[:-2]) / (2 * dt)
+    worst_fd = max(worst_fd, np.abs(fd - t["body_lin_vel_w"][1:-1]).max())
+    fastest = max(fastest, np.abs(fd).max())
+    Qn = t["body_quat_w"][2:].astype(float).reshape(-1, 4)
+    Qp = t["body_quat_w"][:-2].astype(float).reshape(-1, 4) * np.array([1, -1, -1, -1])
+    wfd = (log(qmul(Qn, Qp)) / (2 * dt)).reshape(N - 2, B, 3)
+    worst_fd_w = max(worst_fd_w, np.abs(wfd - t["body_ang_vel_w"][1:-1]).max())
+
+print("worst |J qdot - finite difference| = %.2e m/s, %.2e rad/s (fastest body %.2f m/s)"
+      % (worst_fd, worst_fd_w, fastest))
+assert fastest > 0.2, fastest
+assert worst_fd < 5e-3 and worst_fd_w < 1e-2, (worst_fd, worst_fd_w)
+print("EXPORTS OK", len(samples))
+)PY";
+
+std::string MjcfArg() {
+  if (SharedDir().empty()) return "";
+  const fs::path mjcf = SharedDir() / "robots/unitree_g1/g1_29dof.xml";
+  return fs::exists(mjcf) ? " " + mjcf.string() : "";
+}
+
+const char* kAllExports = " --set output.exports=[gmr_pkl,csv,tracking_npz]";
+
+TEST(Exports, PythonReadsEveryExportOfARun) {
+  ScratchDir dir("exports-run");
+  const fs::path corpus = DemoCorpus(6, 6, 5);
+  const fs::path job = WriteTestJob(dir.path(), corpus, DefaultTestStages());
+  CommandResult r =
+      RunIkeer("run " + job.string() + " --out " + (dir / "out").string() + kAllExports);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;
+  CommandResult py =
+      RunPython(kExportsReader, (dir / "out").string() + " " + G1().urdf_path.string() + MjcfArg());
+  EXPECT_EQ(py.exit_code, 0) << py.output;
+  EXPECT_THAT(py.output, ::testing::HasSubstr("EXPORTS OK"));
+  std::cout << py.output;
+}
+
+// Every file under OUT/exports (relative path -> bytes).
+std::map<std::string, std::string> ExportFiles(const fs::path& out) {
+  std::map<std::string, std::string> files;
+  if (!fs::exists(out / "exports")) return files;
+  for (const auto& e : fs::recursive_directory_iterator(out / "exports")) {
+    if (e.is_regular_file()) {
+      files[fs::relative(e.path(), out).string()] = ReadTextFile(e.path());
+    }
+  }
+  return files;
+}
+
+// Killed at a commit step and resumed with another thread count, the exports are the same
+// files, byte for byte, as an uninterrupted single-threaded run's, each exactly once.
+TEST(Exports, ResumeAndThreadCountGiveIdenticalFiles) {
+  ScratchDir dir("exports-resume");
+  const fs::path corpus = DemoCorpus(6, 6, 5);
+  const fs::path job = WriteTestJob(dir.path(), corpus, DefaultTestStages());
+  const std::string a = (dir / "a").string(), b = (dir / "b").string();
+  CommandResult ref =
+      RunIkeer("run " + job.string() + " --out " + a + " --threads 1" + kAllExports);
+  ASSERT_TRUE(ref.exit_code == 0 || ref.exit_code == 3) << ref.output;
+  CommandResult killed =
+      RunIkeer("run " + job.string() + " --out " + b + " --threads 2" + kAllExports,
+               "IKEER_FAULT=kept_committed:2");
+  EXPECT_NE(killed.exit_code, 0);
+  CommandResult resumed =
+      RunIkeer("run " + job.string() + " --out " + b + " --threads 2" + kAllExports);
+  ASSERT_TRUE(resumed.exit_code == 0 || resumed.exit_code == 3) << resumed.output;
+  const auto fa = ExportFiles(a), fb = ExportFiles(b);
+  EXPECT_GE(fa.size(), 3u * 4);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (const auto& [name, bytes] : fa) {
+    auto it = fb.find(name);
+    ASSERT_NE(it, fb.end()) << name;
+    EXPECT_TRUE(it->second == bytes) << name << " differs";
+  }
+  EXPECT_EQ(ReadTextFile(fs::path(a) / "manifest.jsonl"),
+            ReadTextFile(fs::path(b) / "manifest.jsonl"));
+}
+
+TEST(Exports, UnknownFormatIsAConfigError) {
+  ScratchDir dir("exports-config");
+  const fs::path corpus = DemoCorpus(6, 6, 5);
+  const fs::path job = WriteTestJob(dir.path(), corpus, DefaultTestStages());
+  CommandResult r = RunIkeer("run " + job.string() + " --out " + (dir / "out").string() +
+                             " --set output.exports=[csv,bvh]");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("output.exports[1]"));
+  EXPECT_THAT(r.output, ::testing::HasSubstr("unknown export 'bvh'"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "exports"));
+  CommandResult fps = RunIkeer("run " + job.string() + " --out " + (dir / "out2").string() +
+                               " --set output.tracking_fps=0");
+  EXPECT_EQ(fps.exit_code, 2) << fps.output;
+  EXPECT_THAT(fps.output, ::testing::HasSubstr("output.tracking_fps"));
+}
+
+}  // namespace
+}  // namespace ikeer::testing
