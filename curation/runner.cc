@@ -372,6 +372,7 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
       if (pending.count(r.id)) todo.push_back(r);
     }
   }
+  RemoveStaleExportTemporaries(layout.root, ledger.Pending());
 
   RunSummary summary;
   summary.out_dir = out;

@@ -1,6 +1,7 @@
 #include "curation/exports/sample_exports.h"
 
 #include <algorithm>
+#include <set>
 
 #include "curation/exports/gmr_npz.h"
 #include "curation/exports/gmr_pickle.h"
@@ -41,6 +42,31 @@ ExportSettings MakeExportSettings(const std::vector<std::string>& formats, bool 
     Check(IsExportFormat(f), "unknown export format '" + f + "'");
   if (robot != nullptr && s.any()) s.order = SimulatorModelOrder(*robot);
   return s;
+}
+
+void RemoveStaleExportTemporaries(const std::filesystem::path& out,
+                                  const std::vector<std::string>& ids) {
+  namespace fs = std::filesystem;
+  const std::set<std::string> mine(ids.begin(), ids.end());
+  // ".<key>.<ext>.tmp-<pid>" with key = <id> or <id>_partNN[_partNN...] (ids have no dots).
+  auto owned = [&](const std::string& name) {
+    if (name.size() < 2 || name[0] != '.' || name.find(".tmp-") == std::string::npos) return false;
+    std::string key = name.substr(1, name.find('.', 1) - 1);
+    while (true) {
+      if (mine.count(key)) return true;
+      const size_t part = key.rfind("_part");
+      if (part == std::string::npos) return false;
+      key.resize(part);
+    }
+  };
+  for (const std::string& format : ExportFormatNames()) {
+    const fs::path dir = (out / ExportPath(format, "x")).parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (owned(e.path().filename().string())) fs::remove(e.path(), ec);
+    }
+  }
 }
 
 nlohmann::json EncodeSampleExports(const retarget::RobotTrajectory& r, int begin, int end,

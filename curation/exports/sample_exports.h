@@ -16,6 +16,7 @@
 // entry lists them: "exports": {"<format>": "<file>", ...}.
 #pragma once
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -48,6 +49,13 @@ struct ExportSettings {
 // order is read from the robot's URDF once here, when an export needs it and a robot is set.
 ExportSettings MakeExportSettings(const std::vector<std::string>& formats, bool gmr_export,
                                   double tracking_fps, const retarget::RobotDescription* robot);
+
+// Removes what a killed run left half-written in the export folders under `out`
+// (WriteFileAtomic's ".<key>.<ext>.tmp-<pid>" files) for the sequences `ids` that this task is
+// about to process — only those, since other tasks of a sharded run may be writing theirs right
+// now. Finished files stay: they are rewritten, byte-identically, when their sequence is redone.
+void RemoveStaleExportTemporaries(const std::filesystem::path& out,
+                                  const std::vector<std::string>& ids);
 
 // Encodes the exports of frames [begin, end) of `trajectory` as sample `key`: appends (file,
 // bytes) pairs to `files` and returns the manifest's {format: file} object.

@@ -12,13 +12,17 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "common/run_fixture.h"
 #include "common/test_util.h"
+#include "curation/core/stage.h"
+#include "curation/core/stage_registry.h"
 #include "curation/exports/model_order.h"
 #include "curation/exports/python_pickle.h"
 #include "curation/exports/tracking_motion.h"
+#include "curation/job_config.h"
 #include "io/error.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_trajectory.h"
@@ -511,9 +515,25 @@ TEST(Exports, ResumeAndThreadCountGiveIdenticalFiles) {
       RunIkeer("run " + job.string() + " --out " + b + " --threads 2" + kAllExports,
                "IKEER_FAULT=kept_committed:2");
   EXPECT_NE(killed.exit_code, 0);
+  // What a kill in the middle of writing an export leaves, for a sequence not done yet: the
+  // resumed run removes it. A temporary of a sequence this task does not own (another task of a
+  // sharded run may be writing it) stays.
+  std::string pending_id;
+  for (const std::string& line : ReadLines(fs::path(a) / "manifest.jsonl")) {
+    const std::string id = nlohmann::json::parse(line).at("id").get<std::string>();
+    if (!fs::exists(fs::path(b) / "exports/csv" / (id + ".csv"))) pending_id = id;
+  }
+  ASSERT_FALSE(pending_id.empty()) << "the kill left no sequence to redo";
+  const fs::path half = fs::path(b) / "exports/csv" / ("." + pending_id + ".csv.tmp-4242");
+  const fs::path foreign = fs::path(b) / "exports/csv/.other_task_seq.csv.tmp-77";
+  WriteTextFile(half, "0.1,0.2");
+  WriteTextFile(foreign, "0.1,0.2");
   CommandResult resumed =
       RunIkeer("run " + job.string() + " --out " + b + " --threads 2" + kAllExports);
   ASSERT_TRUE(resumed.exit_code == 0 || resumed.exit_code == 3) << resumed.output;
+  EXPECT_FALSE(fs::exists(half));
+  EXPECT_TRUE(fs::exists(foreign));
+  fs::remove(foreign);
   const auto fa = ExportFiles(a), fb = ExportFiles(b);
   EXPECT_GE(fa.size(), 3u * 4);
   ASSERT_EQ(fa.size(), fb.size());
@@ -524,6 +544,42 @@ TEST(Exports, ResumeAndThreadCountGiveIdenticalFiles) {
   }
   EXPECT_EQ(ReadTextFile(fs::path(a) / "manifest.jsonl"),
             ReadTextFile(fs::path(b) / "manifest.jsonl"));
+}
+
+// `exports` changes the config hash only when used, and `exports: [gmr_npz]` is the same job as
+// the older `gmr_export: true`; the list is canonical (order and repeats do not matter).
+TEST(Exports, ConfigHashOnlyChangesWhenAsked) {
+  ScratchDir dir("exports-hash");
+  fs::create_directories(dir / "corpus");
+  WriteTextFile(dir / "job.yaml", "name: t\ncorpus:\n  path: corpus\nstages:\n  - stage: noop\n");
+  struct Noop : curation::Stage {
+    curation::StageResult Process(curation::Sequence&) override {
+      return curation::StageResult::Keep();
+    }
+  };
+  curation::StageRegistry registry;
+  registry.Register({"noop", "test", curation::ParamDecls(),
+                     [](const curation::Params&, const curation::JobResources&) {
+                       return std::make_unique<Noop>();
+                     }});
+  auto load = [&](std::vector<std::string> sets) {
+    return curation::LoadJobConfig((dir / "job.yaml").string(), sets, registry);
+  };
+  const curation::JobConfig plain = load({});
+  EXPECT_FALSE(plain.SemanticJson()["output"].contains("exports"));
+  EXPECT_FALSE(plain.SemanticJson()["output"].contains("tracking_fps"));
+  EXPECT_EQ(load({"output.exports=[]"}).Hash(), plain.Hash());
+  EXPECT_EQ(load({"output.exports=[gmr_npz]"}).Hash(), load({"output.gmr_export=true"}).Hash());
+  EXPECT_EQ(load({"output.exports=[tracking_npz,csv,csv]"}).output.exports,
+            (std::vector<std::string>{"csv", "tracking_npz"}));
+  EXPECT_EQ(load({"output.exports=[tracking_npz,csv]"}).Hash(),
+            load({"output.exports=[csv,tracking_npz]"}).Hash());
+  EXPECT_NE(load({"output.exports=[csv]"}).Hash(), plain.Hash());
+  // tracking_fps matters only to the tracking export.
+  EXPECT_EQ(load({"output.exports=[csv]", "output.tracking_fps=30"}).Hash(),
+            load({"output.exports=[csv]"}).Hash());
+  EXPECT_NE(load({"output.exports=[tracking_npz]", "output.tracking_fps=30"}).Hash(),
+            load({"output.exports=[tracking_npz]"}).Hash());
 }
 
 TEST(Exports, UnknownFormatIsAConfigError) {
