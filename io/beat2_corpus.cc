@@ -142,13 +142,17 @@ std::vector<std::string> Beat2Corpus::ListingProblems() const {
 }
 
 SmplxMotion Beat2Corpus::LoadMotion(const std::string& path) {
-  NpzFile npz = NpzFile::Read(path);
+  return LoadMotion(NpzArchive::Open(path));
+}
+
+SmplxMotion Beat2Corpus::LoadMotion(const NpzArchive& npz) {
+  const std::string& path = npz.path();
   auto shape_error = [&](const std::string& key, const NpyArray& a, const std::string& want) {
     throw MotionShapeError(path + ": '" + key + "' has shape " + a.ShapeString() + ", expected " +
                            want);
   };
-  const NpyArray& poses = npz.Get("poses");
-  const NpyArray& trans = npz.Get("trans");
+  const NpyArray poses = RequireMember(npz, "poses", NpyKind::kNumber, "shape (T, 165)");
+  const NpyArray trans = RequireMember(npz, "trans", NpyKind::kNumber, "shape (T, 3)");
   if (poses.ndim() != 2 || poses.shape[1] != 165) shape_error("poses", poses, "(T, 165)");
   if (trans.ndim() != 2 || trans.shape[1] != 3) shape_error("trans", trans, "(T, 3)");
   if (poses.shape[0] != trans.shape[0]) {
@@ -167,7 +171,7 @@ SmplxMotion Beat2Corpus::LoadMotion(const std::string& path) {
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
           tv.data(), T, 3);
   if (npz.Has("betas")) {
-    const NpyArray& b = npz.Get("betas");
+    const NpyArray b = RequireMember(npz, "betas", NpyKind::kNumber, "shape (N,)");
     std::vector<double> bv = b.ToDoubles(path + ":betas");
     // Some exports store betas per frame (T, N): BEAT2's are (300,), constant per sequence.
     if (b.ndim() == 2 && b.shape[0] > 0)
@@ -177,14 +181,21 @@ SmplxMotion Beat2Corpus::LoadMotion(const std::string& path) {
     m.betas = Eigen::Map<const Eigen::VectorXd>(bv.data(), bv.size());
   }
   if (npz.Has("mocap_frame_rate")) {
-    m.fps = npz.Get("mocap_frame_rate").ScalarDouble(path + ":mocap_frame_rate");
+    m.fps = RequireMember(npz, "mocap_frame_rate", NpyKind::kNumber, "a scalar")
+                .ScalarDouble(path + ":mocap_frame_rate");
     if (!(m.fps > 0 && m.fps < 10000)) {
       throw MotionShapeError(path + ": mocap_frame_rate " + std::to_string(m.fps) +
                              " is not a frame rate");
     }
   }
-  if (npz.Has("model")) m.model = npz.Get("model").ScalarString(path + ":model");
-  if (npz.Has("gender")) m.gender = npz.Get("gender").ScalarString(path + ":gender");
+  if (npz.Has("model")) {
+    m.model =
+        RequireMember(npz, "model", NpyKind::kString, "a scalar").ScalarString(path + ":model");
+  }
+  if (npz.Has("gender")) {
+    m.gender =
+        RequireMember(npz, "gender", NpyKind::kString, "a scalar").ScalarString(path + ":gender");
+  }
   return m;
 }
 

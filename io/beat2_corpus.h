@@ -11,6 +11,7 @@
 #include "io/audio.h"
 #include "io/corpus.h"
 #include "io/error.h"
+#include "io/npz.h"
 #include "io/sequence_ref.h"
 #include "io/smplx_motion.h"
 
@@ -43,7 +44,11 @@ class Beat2Corpus : public Corpus {
 
   // Decodes `poses`, `trans`, `betas`, `mocap_frame_rate`, `model`, `gender` with BEAT2's
   // dtypes and shapes checked. Error (unreadable) or MotionShapeError (inconsistent).
+  // Only these members are decoded: any other (e.g. a generator's Fortran-order `expressions`
+  // or an object array) is never read.
   static SmplxMotion LoadMotion(const std::string& npz_path);
+  // The same from an archive already read (e.g. to hash and parse from one read).
+  static SmplxMotion LoadMotion(const NpzArchive& npz);
   // 16 kHz mono (resampled/downmixed if the file is not). Error if missing or unreadable.
   static Audio LoadAudio(const std::string& wav_path);
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -83,6 +84,7 @@ size_t ItemSize(DType dtype, int unicode_chars) {
       return 8;
     case DType::kInt16:
     case DType::kUInt16:
+    case DType::kFloat16:
       return 2;
     case DType::kUInt8:
     case DType::kInt8:
@@ -90,8 +92,28 @@ size_t ItemSize(DType dtype, int unicode_chars) {
       return 1;
     case DType::kUnicode:
       return 4 * static_cast<size_t>(unicode_chars);
+    case DType::kBytes:
+      return static_cast<size_t>(unicode_chars);
   }
   return 0;
+}
+
+// IEEE 754 binary16 -> float (exact: every half is a float). Bits: sign 1, exponent 5 (bias
+// 15), mantissa 10.
+float HalfToFloat(uint16_t h) {
+  const bool negative = (h & 0x8000) != 0;
+  const int exponent = (h >> 10) & 0x1F;
+  const int mantissa = h & 0x3FF;
+  float v;
+  if (exponent == 0) {
+    v = std::ldexp(static_cast<float>(mantissa), -24);  // zero or subnormal
+  } else if (exponent == 31) {
+    v = mantissa == 0 ? std::numeric_limits<float>::infinity()
+                      : std::numeric_limits<float>::quiet_NaN();
+  } else {
+    v = std::ldexp(static_cast<float>(mantissa + 1024), exponent - 25);
+  }
+  return negative ? -v : v;
 }
 
 // ---- UTF-8 <-> code points (numpy's `<U` is UTF-32LE, one uint32 per code point). ----
@@ -160,43 +182,53 @@ std::vector<uint32_t> DecodeUtf8(const std::string& s, const std::string& what) 
 
 struct Descr {
   DType dtype = DType::kFloat64;
-  int unicode_chars = 0;
+  int width = 0;            // <U n / |S n
+  bool pickled = false;     // object dtype
+  bool big_endian = false;  // stored big-endian (swapped on read)
+  std::string text;         // as written
 };
 
+// One descr string: byte order ('<' little, '>' big, '|' not applicable, '=' native, i.e.
+// little here), kind and size. Object dtypes are reported (pickled = true), not refused here:
+// whether that matters depends on whether anyone reads the member.
 Descr ParseDescr(const std::string& d, const std::string& source) {
   static const char kSupported[] =
-      " (supported: <f4 <f8 <i4 <i8 |u1 |b1 <U<n> |i1 <i2 <u2 <u4 <u8)";
-  if (d == "|O" || d == "O" || d == "<O" || d == ">O") {
-    throw Error(source + ": object array (dtype '" + d +
-                "') would need unpickling, which is refused; save plain numeric or string "
-                "arrays instead");
-  }
+      " (supported: f2 f4 f8, i1 i2 i4 i8, u1 u2 u4 u8, b1, U<n>, S<n>, either byte order)";
+  Descr out;
+  out.text = d;
   Check(!d.empty(), source + ": empty dtype descr in .npy header");
-  if (d[0] == '>') {
-    throw Error(source + ": big-endian dtype '" + d +
-                "' is not supported; save with a little-endian dtype (e.g. a.astype('<f4'))");
+  if (d == "|O" || d == "O" || d == "<O" || d == ">O" || d == "=O") {
+    out.pickled = true;
+    return out;
   }
-  if (d == "<f4") return {DType::kFloat32, 0};
-  if (d == "<f8") return {DType::kFloat64, 0};
-  if (d == "<i4") return {DType::kInt32, 0};
-  if (d == "<i8") return {DType::kInt64, 0};
-  if (d == "|u1" || d == "<u1") return {DType::kUInt8, 0};
-  if (d == "|b1" || d == "<b1") return {DType::kBool, 0};
-  if (d == "|i1" || d == "<i1") return {DType::kInt8, 0};
-  if (d == "<i2") return {DType::kInt16, 0};
-  if (d == "<u2") return {DType::kUInt16, 0};
-  if (d == "<u4") return {DType::kUInt32, 0};
-  if (d == "<u8") return {DType::kUInt64, 0};
-  if (d.size() >= 3 && d[0] == '<' && d[1] == 'U') {
+  const char order = d[0];
+  std::string body = d;
+  if (order == '<' || order == '>' || order == '|' || order == '=') body = d.substr(1);
+  out.big_endian = order == '>';
+  static const std::pair<const char*, DType> kFixed[] = {
+      {"f2", DType::kFloat16}, {"f4", DType::kFloat32}, {"f8", DType::kFloat64},
+      {"i1", DType::kInt8},    {"i2", DType::kInt16},   {"i4", DType::kInt32},
+      {"i8", DType::kInt64},   {"u1", DType::kUInt8},   {"u2", DType::kUInt16},
+      {"u4", DType::kUInt32},  {"u8", DType::kUInt64},  {"b1", DType::kBool},
+  };
+  for (const auto& [name, dtype] : kFixed) {
+    if (body == name) {
+      out.dtype = dtype;
+      return out;
+    }
+  }
+  if (body.size() >= 2 && (body[0] == 'U' || body[0] == 'S')) {
     int64_t n = 0;
-    for (size_t i = 2; i < d.size(); ++i) {
-      if (d[i] < '0' || d[i] > '9') {
+    for (size_t i = 1; i < body.size(); ++i) {
+      if (body[i] < '0' || body[i] > '9') {
         throw Error(source + ": unsupported dtype '" + d + "'" + kSupported);
       }
-      n = n * 10 + (d[i] - '0');
-      if (n > (1 << 24)) throw Error(source + ": unicode dtype '" + d + "' is implausibly wide");
+      n = n * 10 + (body[i] - '0');
+      if (n > (1 << 24)) throw Error(source + ": string dtype '" + d + "' is implausibly wide");
     }
-    return {DType::kUnicode, static_cast<int>(n)};
+    out.dtype = body[0] == 'U' ? DType::kUnicode : DType::kBytes;
+    out.width = static_cast<int>(n);
+    return out;
   }
   throw Error(source + ": unsupported dtype '" + d + "'" + kSupported);
 }
@@ -406,7 +438,18 @@ std::vector<Out> ConvertNumeric(const NpyArray& a, std::string_view what) {
       out.resize(a.bytes.size());
       for (size_t i = 0; i < a.bytes.size(); ++i) out[i] = a.bytes[i] != 0 ? 1 : 0;
       break;
+    case DType::kFloat16: {
+      const size_t n = a.bytes.size() / 2;
+      out.resize(n);
+      for (size_t i = 0; i < n; ++i) {
+        uint16_t h;
+        std::memcpy(&h, a.bytes.data() + 2 * i, 2);
+        out[i] = static_cast<Out>(HalfToFloat(h));
+      }
+      break;
+    }
     case DType::kUnicode:
+    case DType::kBytes:
       throw Error(std::string(what) + ": expected a numeric array, got strings (" + a.descr() +
                   ")");
   }
@@ -458,8 +501,12 @@ std::string DTypeDescr(DType dtype, int unicode_chars) {
       return "<u4";
     case DType::kUInt64:
       return "<u8";
+    case DType::kFloat16:
+      return "<f2";
     case DType::kUnicode:
       return "<U" + std::to_string(unicode_chars);
+    case DType::kBytes:
+      return "|S" + std::to_string(unicode_chars);
   }
   return "?";
 }
@@ -494,7 +541,7 @@ std::vector<int64_t> NpyArray::ToInt64s(std::string_view what) const {
     }
     return out;
   }
-  if (dtype != DType::kFloat32 && dtype != DType::kFloat64) {
+  if (dtype != DType::kFloat16 && dtype != DType::kFloat32 && dtype != DType::kFloat64) {
     return ConvertNumeric<int64_t>(*this, what);
   }
   const std::vector<double> values = ConvertNumeric<double>(*this, what);
@@ -515,14 +562,23 @@ std::vector<int64_t> NpyArray::ToInt64s(std::string_view what) const {
 }
 
 std::string NpyArray::StringAt(int64_t i, std::string_view what) const {
-  Check(dtype == DType::kUnicode,
-        std::string(what) + ": expected a unicode string array, got " + descr());
+  Check(dtype == DType::kUnicode || dtype == DType::kBytes,
+        std::string(what) + ": expected a string array (str or bytes), got " + descr());
   const int64_t n = size();
   Check(i >= 0 && i < n, std::string(what) + ": string index " + std::to_string(i) +
                              " out of range for shape " + ShapeString());
-  const size_t chars = static_cast<size_t>(unicode_chars);
-  Check(bytes.size() == static_cast<size_t>(n) * chars * 4,
+  const size_t item = item_size();
+  Check(bytes.size() == static_cast<size_t>(n) * item,
         std::string(what) + ": string array data has the wrong size");
+  if (dtype == DType::kBytes) {
+    // numpy's bytes_ drop trailing NULs too; the bytes are returned as they are (ASCII in
+    // every corpus we read).
+    std::string out(reinterpret_cast<const char*>(bytes.data()) + static_cast<size_t>(i) * item,
+                    item);
+    while (!out.empty() && out.back() == '\0') out.pop_back();
+    return out;
+  }
+  const size_t chars = static_cast<size_t>(unicode_chars);
   std::vector<uint32_t> units(chars);
   if (chars > 0)
     std::memcpy(units.data(), bytes.data() + static_cast<size_t>(i) * chars * 4, chars * 4);
@@ -621,11 +677,7 @@ NpyArray NpyArray::ScalarFloat64(double value) {
   return Build(DType::kFloat64, {}, &value, 1, "ScalarFloat64");
 }
 
-namespace {
-
-// Parses and checks everything but the payload into `array` (bytes left empty) and returns
-// the offset where the data starts; the data must be exactly what the header describes.
-size_t ParseNpyMeta(std::string_view data, const std::string& source, NpyArray* out) {
+size_t NpyHeaderSize(std::string_view data, const std::string& source) {
   Check(data.size() >= kMagicLen + 2 && data.substr(0, kMagicLen) == std::string_view(kMagic),
         source + ": not a .npy stream (missing the \\x93NUMPY magic)" +
             (data.size() < kMagicLen + 2 ? " or truncated" : ""));
@@ -645,59 +697,121 @@ size_t ParseNpyMeta(std::string_view data, const std::string& source, NpyArray* 
   }
   Check(header_len <= kMaxHeaderLen,
         source + ": .npy header length " + std::to_string(header_len) + " is implausibly large");
-  Check(data.size() - prefix >= header_len, source + ": truncated .npy header (needs " +
-                                                std::to_string(header_len) + " bytes, " +
-                                                std::to_string(data.size() - prefix) + " present)");
+  return prefix + static_cast<size_t>(header_len);
+}
+
+int64_t NpyHeader::size() const { return ElementCount(shape, "NpyHeader"); }
+
+std::string NpyHeader::ShapeString() const { return ShapeToString(shape); }
+
+NpyHeader ParseNpyHeader(std::string_view data, const std::string& source) {
+  const size_t total = NpyHeaderSize(data, source);
+  const size_t prefix =
+      static_cast<unsigned char>(data[kMagicLen]) == 1 ? kMagicLen + 4 : kMagicLen + 6;
+  Check(data.size() >= total, source + ": truncated .npy header (needs " +
+                                  std::to_string(total - prefix) + " bytes, " +
+                                  std::to_string(data.size() - prefix) + " present)");
   // Version 1.0/2.0 headers are latin-1 and 3.0 UTF-8; both are byte-compatible with the
   // ASCII literals accepted here, and anything else is reported as malformed.
-  const std::string_view header = data.substr(prefix, header_len);
-
+  const std::string_view text = data.substr(prefix, total - prefix);
   Descr descr;
-  bool fortran_order = false;
-  NpyArray& array = *out;
-  HeaderParser(header, source).Parse(&descr, &fortran_order, &array.shape);
-  Check(!fortran_order, source + ": Fortran-order (column-major) arrays are not supported; " +
-                            "save with np.ascontiguousarray(a)");
-  array.dtype = descr.dtype;
-  array.unicode_chars = descr.unicode_chars;
-
-  const int64_t count = ElementCount(array.shape, source);
-  const size_t item = array.item_size();
-  const std::string_view payload = data.substr(prefix + header_len);
-  if (item > 0 && static_cast<uint64_t>(count) > payload.size() / item) {
-    const bool fits = static_cast<uint64_t>(count) <= std::numeric_limits<uint64_t>::max() / item;
-    throw Error(source + ": truncated .npy data: " + array.descr() + " shape " +
-                array.ShapeString() + " needs " +
-                (fits ? std::to_string(static_cast<uint64_t>(count) * item) + " bytes"
-                      : std::string("more bytes than exist")) +
-                ", " + std::to_string(payload.size()) + " present");
+  NpyHeader h;
+  HeaderParser(text, source).Parse(&descr, &h.fortran_order, &h.shape);
+  h.descr = descr.text;
+  h.pickled = descr.pickled;
+  h.dtype = descr.dtype;
+  h.width = descr.width;
+  h.big_endian = descr.big_endian;
+  h.data_offset = total;
+  const int64_t count = ElementCount(h.shape, source);
+  if (!h.pickled) {
+    const size_t item = ItemSize(h.dtype, h.width);
+    Check(item == 0 || static_cast<uint64_t>(count) <= std::numeric_limits<uint64_t>::max() / item,
+          source + ": shape " + h.ShapeString() + " of " + h.descr + " has too many bytes");
+    h.data_bytes = static_cast<uint64_t>(count) * item;
   }
-  const size_t expected = static_cast<size_t>(count) * item;
-  Check(payload.size() == expected, source + ": " + std::to_string(payload.size() - expected) +
-                                        " unexpected trailing bytes after the .npy data (" +
-                                        array.descr() + " shape " + array.ShapeString() +
-                                        " needs " + std::to_string(expected) + ")");
-  return prefix + header_len;
+  return h;
+}
+
+namespace {
+
+// Reverses the bytes of every `unit`-byte group (big-endian -> little-endian).
+void SwapBytes(std::vector<uint8_t>* bytes, size_t unit) {
+  if (unit <= 1) return;
+  for (size_t i = 0; i + unit <= bytes->size(); i += unit) {
+    std::reverse(bytes->begin() + static_cast<std::ptrdiff_t>(i),
+                 bytes->begin() + static_cast<std::ptrdiff_t>(i + unit));
+  }
+}
+
+// Fortran (column-major) element order -> C order, for any rank: walks the C-order index
+// with an odometer and keeps the matching column-major offset up to date.
+std::vector<uint8_t> FortranToC(const std::vector<uint8_t>& in, const std::vector<int64_t>& shape,
+                                size_t item) {
+  const size_t nd = shape.size();
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  if (n == 0 || nd <= 1) return in;
+  std::vector<uint8_t> out(in.size());
+  std::vector<int64_t> stride(nd), idx(nd, 0);
+  stride[0] = 1;
+  for (size_t k = 1; k < nd; ++k) stride[k] = stride[k - 1] * shape[k - 1];
+  int64_t off = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    std::memcpy(out.data() + static_cast<size_t>(i) * item,
+                in.data() + static_cast<size_t>(off) * item, item);
+    for (size_t k = nd; k-- > 0;) {
+      off += stride[k];
+      if (++idx[k] < shape[k]) break;
+      off -= stride[k] * shape[k];
+      idx[k] = 0;
+    }
+  }
+  return out;
+}
+
+// Checks `data` against the header and turns the payload (data[offset...]) into a C-order
+// little-endian array.
+NpyArray Decode(const NpyHeader& h, std::vector<uint8_t>&& data, const std::string& source) {
+  if (h.pickled) {
+    throw Error(source + ": object array (dtype '" + h.descr +
+                "') would need unpickling, which is refused; save plain numeric or string "
+                "arrays instead");
+  }
+  const uint64_t payload = data.size() - h.data_offset;
+  if (payload < h.data_bytes) {
+    throw Error(source + ": truncated .npy data: " + h.descr + " shape " + h.ShapeString() +
+                " needs " + std::to_string(h.data_bytes) + " bytes, " + std::to_string(payload) +
+                " present");
+  }
+  Check(payload == h.data_bytes, source + ": " + std::to_string(payload - h.data_bytes) +
+                                     " unexpected trailing bytes after the .npy data (" + h.descr +
+                                     " shape " + h.ShapeString() + " needs " +
+                                     std::to_string(h.data_bytes) + ")");
+  NpyArray array;
+  array.dtype = h.dtype;
+  array.unicode_chars = h.width;
+  array.shape = h.shape;
+  // Shifting the payload down within the same buffer costs one memmove and no new pages.
+  data.erase(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(h.data_offset));
+  array.bytes = std::move(data);
+  if (h.big_endian) SwapBytes(&array.bytes, h.dtype == DType::kUnicode ? 4 : array.item_size());
+  if (h.fortran_order) array.bytes = FortranToC(array.bytes, array.shape, array.item_size());
+  return array;
 }
 
 }  // namespace
 
 NpyArray ParseNpy(std::string_view data, const std::string& source) {
-  NpyArray array;
-  const size_t offset = ParseNpyMeta(data, source, &array);
+  const NpyHeader h = ParseNpyHeader(data, source);
   const uint8_t* begin = reinterpret_cast<const uint8_t*>(data.data());
-  array.bytes.assign(begin + offset, begin + data.size());
-  return array;
+  return Decode(h, std::vector<uint8_t>(begin, begin + data.size()), source);
 }
 
 NpyArray ParseNpy(std::vector<uint8_t>&& data, const std::string& source) {
-  NpyArray array;
-  const size_t offset = ParseNpyMeta(
-      std::string_view(reinterpret_cast<const char*>(data.data()), data.size()), source, &array);
-  // Shifting the payload down within the same buffer costs one memmove and no new pages.
-  data.erase(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(offset));
-  array.bytes = std::move(data);
-  return array;
+  const NpyHeader h = ParseNpyHeader(
+      std::string_view(reinterpret_cast<const char*>(data.data()), data.size()), source);
+  return Decode(h, std::move(data), source);
 }
 
 std::string SerializeNpy(const NpyArray& array) {

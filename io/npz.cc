@@ -9,10 +9,13 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "io/error.h"
+#include "io/hash.h"
 
 namespace ikeer::io {
 namespace {
@@ -74,46 +77,79 @@ bool IsEmptyZip(std::string_view data) {
   return data.size() == kEocdSize + comment;
 }
 
-// Reads the current member's bytes; a negative status (including ARCHIVE_WARN, which is how
-// libarchive reports a CRC mismatch) means the member is corrupt.
-std::vector<uint8_t> ReadMember(archive* a, archive_entry* entry, uint64_t archive_size,
-                                const std::string& where) {
-  std::vector<uint8_t> out;
-  if (archive_entry_size_is_set(entry) && archive_entry_size(entry) > 0) {
-    // One allocation of the declared size, trusted only as far as deflate's best ratio
-    // (about 1032:1) allows, so a lying directory cannot make us reserve gigabytes.
-    const uint64_t declared = static_cast<uint64_t>(archive_entry_size(entry));
-    out.reserve(static_cast<size_t>(std::min<uint64_t>(declared, 1032 * archive_size + 64)));
+// Reads up to `n` bytes of the current member into `out` (appending); returns how many came.
+// A negative status (including ARCHIVE_WARN, which is how libarchive reports a CRC mismatch)
+// means the member is corrupt.
+size_t ReadSome(archive* a, size_t n, std::vector<uint8_t>* out, const std::string& where) {
+  const size_t start = out->size();
+  out->resize(start + n);
+  size_t got = 0;
+  while (got < n) {
+    const la_ssize_t r = archive_read_data(a, out->data() + start + got, n - got);
+    if (r < 0) throw Error(where + ": corrupt member data (" + LibarchiveError(a) + ")");
+    if (r == 0) break;
+    got += static_cast<size_t>(r);
   }
-  while (true) {
-    const void* block = nullptr;
-    size_t len = 0;
-    la_int64_t offset = 0;
-    const int r = archive_read_data_block(a, &block, &len, &offset);
-    if (r == ARCHIVE_EOF) break;
-    if (r != ARCHIVE_OK) {
-      throw Error(where + ": corrupt member data (" + LibarchiveError(a) + ")");
-    }
-    if (offset != static_cast<la_int64_t>(out.size())) {
-      throw Error(where + ": corrupt member data (block at offset " + std::to_string(offset) +
-                  " after " + std::to_string(out.size()) + " bytes)");
-    }
-    const uint8_t* p = static_cast<const uint8_t*>(block);
-    out.insert(out.end(), p, p + len);
-  }
-  if (archive_entry_size_is_set(entry) &&
-      static_cast<uint64_t>(archive_entry_size(entry)) != out.size()) {
-    throw Error(where + ": corrupt member: read " + std::to_string(out.size()) +
-                " bytes, the zip directory says " + std::to_string(archive_entry_size(entry)));
-  }
-  return out;
+  out->resize(start + got);
+  return got;
 }
 
-// Reads every member of an opened archive into `arrays`, keyed without ".npy".
-void ReadMembers(archive* a, const std::string& name, uint64_t archive_size,
-                 const std::vector<std::string>* only, std::map<std::string, NpyArray>* arrays) {
-  std::set<std::string> wanted;
-  if (only != nullptr) wanted.insert(only->begin(), only->end());
+// Reads the current member as a .npy array, header first: its dtype, shape and the payload
+// size they imply are checked against the member's size in the zip directory (and, when the
+// directory gives none, against what deflate could possibly expand the archive to) before the
+// payload buffer is allocated, so a header claiming 10^12 elements costs a few bytes of
+// reading, not terabytes of memory. The member is then read to its end, which is where
+// libarchive checks the CRC.
+NpyArray ReadNpyMember(archive* a, archive_entry* entry, uint64_t archive_size,
+                       const std::string& where) {
+  std::vector<uint8_t> buf;
+  constexpr size_t kFirst = 12;  // enough for NpyHeaderSize with any version
+  ReadSome(a, kFirst, &buf, where);
+  const std::string_view first(reinterpret_cast<const char*>(buf.data()), buf.size());
+  size_t header_size = 0;
+  if (buf.size() >= 10) {
+    header_size = NpyHeaderSize(first, where);
+  } else {
+    ParseNpy(first, where);  // throws the precise "truncated" / "not a .npy" message
+  }
+  if (header_size > buf.size()) ReadSome(a, header_size - buf.size(), &buf, where);
+  const NpyHeader h = ParseNpyHeader(
+      std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()), where);
+  if (h.pickled) return ParseNpy(std::move(buf), where);  // throws the object-array message
+  const uint64_t needed = h.data_offset + h.data_bytes;
+  const bool size_known = archive_entry_size_is_set(entry) != 0;
+  const uint64_t declared = size_known ? static_cast<uint64_t>(archive_entry_size(entry)) : 0;
+  if (size_known && declared < needed) {
+    throw Error(where + ": truncated .npy data: " + h.descr + " shape " + h.ShapeString() +
+                " needs " + std::to_string(h.data_bytes) + " bytes, the member holds " +
+                std::to_string(declared - std::min<uint64_t>(declared, h.data_offset)));
+  }
+  // Deflate's best ratio is about 1032:1: no honest member is larger than that.
+  const uint64_t possible = 1032 * archive_size + 64;
+  if (needed > possible) {
+    throw Error(where + ": truncated .npy data: " + h.descr + " shape " + h.ShapeString() +
+                " needs " + std::to_string(h.data_bytes) + " bytes, more than a " +
+                std::to_string(archive_size) + "-byte archive can hold");
+  }
+  buf.reserve(static_cast<size_t>(needed) + 1);
+  if (needed > buf.size()) ReadSome(a, static_cast<size_t>(needed - buf.size()), &buf, where);
+  // One byte more: a longer member is trailing garbage, and reaching the end checks the CRC.
+  while (ReadSome(a, 1 << 16, &buf, where) > 0) {
+    if (buf.size() > needed + (1 << 20)) break;  // enough to report; do not read on
+  }
+  if (size_known && declared != buf.size() && buf.size() <= needed) {
+    throw Error(where + ": corrupt member: read " + std::to_string(buf.size()) +
+                " bytes, the zip directory says " + std::to_string(declared));
+  }
+  return ParseNpy(std::move(buf), where);
+}
+
+// Walks every member of an opened archive, checking the structure (names, types, duplicates)
+// throughout, and calls `visit(key, where, entry)` for each; when it returns false the member's
+// data is skipped unread (a seek, not an inflate).
+void ScanMembers(
+    archive* a, const std::string& name,
+    const std::function<bool(const std::string&, const std::string&, archive_entry*)>& visit) {
   std::set<std::string> seen;
   archive_entry* entry = nullptr;
   while (true) {
@@ -139,18 +175,36 @@ void ReadMembers(archive* a, const std::string& name, uint64_t archive_size,
     if (archive_entry_filetype(entry) != AE_IFREG) {
       throw Error(where + ": member is not a regular file");
     }
-    std::string key = member.substr(0, member.size() - kSuffix.size());
+    const std::string key = member.substr(0, member.size() - kSuffix.size());
     if (!seen.insert(key).second) {
       throw Error(where + ": duplicate member '" + member + "' in the archive");
     }
-    if (only != nullptr && wanted.count(key) == 0) {
-      if (archive_read_data_skip(a) != ARCHIVE_OK) {
-        throw Error(where + ": corrupt member (" + LibarchiveError(a) + ")");
-      }
-      continue;
+    if (!visit(key, where, entry) && archive_read_data_skip(a) != ARCHIVE_OK) {
+      throw Error(where + ": corrupt member (" + LibarchiveError(a) + ")");
     }
-    arrays->emplace(std::move(key), ParseNpy(ReadMember(a, entry, archive_size, where), where));
   }
+}
+
+// Reads every member of an opened archive (or those in `only`) into `arrays`.
+void ReadMembers(archive* a, const std::string& name, uint64_t archive_size,
+                 const std::vector<std::string>* only, std::map<std::string, NpyArray>* arrays) {
+  std::set<std::string> wanted;
+  if (only != nullptr) wanted.insert(only->begin(), only->end());
+  ScanMembers(a, name, [&](const std::string& key, const std::string& where, archive_entry* e) {
+    if (only != nullptr && wanted.count(key) == 0) return false;
+    arrays->emplace(key, ReadNpyMember(a, e, archive_size, where));
+    return true;
+  });
+}
+
+std::unique_ptr<archive, ReadDeleter> OpenMemory(std::string_view data, const std::string& name) {
+  std::unique_ptr<archive, ReadDeleter> a(archive_read_new());
+  if (!a) throw Error(name + ": cannot allocate a libarchive reader");
+  if (archive_read_support_format_zip_seekable(a.get()) != ARCHIVE_OK ||
+      archive_read_open_memory(a.get(), data.data(), data.size()) != ARCHIVE_OK) {
+    throw Error(OpenFailure(data, name, a.get()));
+  }
+  return a;
 }
 
 struct FdCloser {
@@ -224,14 +278,125 @@ NpzFile NpzFile::ReadMemory(std::string_view data, const std::string& name,
   NpzFile npz;
   npz.path_ = name;
   if (IsEmptyZip(data)) return npz;
-  std::unique_ptr<archive, ReadDeleter> a(archive_read_new());
-  if (!a) throw Error(name + ": cannot allocate a libarchive reader");
-  if (archive_read_support_format_zip_seekable(a.get()) != ARCHIVE_OK ||
-      archive_read_open_memory(a.get(), data.data(), data.size()) != ARCHIVE_OK) {
-    throw Error(OpenFailure(data, name, a.get()));
-  }
+  auto a = OpenMemory(data, name);
   ReadMembers(a.get(), name, data.size(), keys, &npz.arrays_);
   return npz;
+}
+
+NpzArchive NpzArchive::Open(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  const FdCloser closer{fd};
+  struct stat st;
+  if (::fstat(fd, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
+  std::string bytes(static_cast<size_t>(st.st_size), '\0');
+  size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t r = ::pread(fd, bytes.data() + got, bytes.size() - got, static_cast<off_t>(got));
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw Error(path + ": read error: " + std::strerror(errno));
+    if (r == 0) throw Error(path + ": file shrank while being read");
+    got += static_cast<size_t>(r);
+  }
+  return FromBytes(std::move(bytes), path);
+}
+
+NpzArchive NpzArchive::FromBytes(std::string bytes, const std::string& name) {
+  NpzArchive npz;
+  npz.path_ = name;
+  npz.bytes_ = std::move(bytes);
+  if (IsEmptyZip(npz.bytes_)) return npz;
+  auto a = OpenMemory(npz.bytes_, name);
+  int ordinal = 0;
+  ScanMembers(a.get(), name, [&](const std::string& key, const std::string&, archive_entry*) {
+    npz.members_.emplace(key, ordinal++);
+    return false;
+  });
+  return npz;
+}
+
+std::string NpzArchive::Sha256() const { return Sha256Hex(bytes_); }
+
+std::vector<std::string> NpzArchive::Keys() const {
+  std::vector<std::string> keys;
+  for (const auto& [k, ordinal] : members_) keys.push_back(k);
+  return keys;
+}
+
+std::string NpzArchive::MissingKey(const std::string& key) const {
+  std::string has;
+  for (const auto& [k, v] : members_) has += (has.empty() ? "" : ", ") + k;
+  return path_ + ": missing key '" + key + "' (has: " + (has.empty() ? "nothing" : has) + ")";
+}
+
+template <typename Fn>
+auto NpzArchive::WithMember(const std::string& key, Fn&& fn) const {
+  auto it = members_.find(key);
+  if (it == members_.end()) throw Error(MissingKey(key));
+  auto a = OpenMemory(bytes_, path_);
+  // Members before it are skipped (seeks); members after it are never visited.
+  archive_entry* entry = nullptr;
+  for (int ordinal = 0;; ++ordinal) {
+    const int r = archive_read_next_header(a.get(), &entry);
+    if (r != ARCHIVE_OK) {
+      throw Error(path_ + ": truncated or corrupt .npz archive (" + LibarchiveError(a.get()) + ")");
+    }
+    if (ordinal == it->second) return fn(a.get(), entry, path_ + ":" + key + std::string(kSuffix));
+    if (archive_read_data_skip(a.get()) != ARCHIVE_OK) {
+      throw Error(path_ + ": corrupt member (" + LibarchiveError(a.get()) + ")");
+    }
+  }
+}
+
+NpyArray NpzArchive::Get(const std::string& key) const {
+  return WithMember(key, [&](archive* a, archive_entry* e, const std::string& where) {
+    return ReadNpyMember(a, e, bytes_.size(), where);
+  });
+}
+
+NpyHeader NpzArchive::Header(const std::string& key) const {
+  return WithMember(key, [&](archive* a, archive_entry*, const std::string& where) {
+    std::vector<uint8_t> buf;
+    ReadSome(a, 12, &buf, where);
+    const std::string_view first(reinterpret_cast<const char*>(buf.data()), buf.size());
+    if (buf.size() < 10) ParseNpy(first, where);  // throws the precise message
+    const size_t size = NpyHeaderSize(first, where);
+    if (size > buf.size()) ReadSome(a, size - buf.size(), &buf, where);
+    return ParseNpyHeader(std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()),
+                          where);
+  });
+}
+
+static std::string NpyKindName(NpyKind kind) {
+  switch (kind) {
+    case NpyKind::kNumber:
+      return "a numeric array";
+    case NpyKind::kString:
+      return "a string (str or bytes)";
+  }
+  return "?";
+}
+
+NpyArray RequireMember(const NpzArchive& npz, const std::string& key, NpyKind kind,
+                       const std::string& expected) {
+  const std::string where = npz.path() + ": member '" + key + "'";
+  const std::string want = "; expected " + NpyKindName(kind) + ", " + expected;
+  if (!npz.Has(key)) {
+    std::string has;
+    for (const std::string& k : npz.Keys()) has += (has.empty() ? "" : ", ") + k;
+    throw Error(where + " is missing (has: " + (has.empty() ? "nothing" : has) + ")" + want);
+  }
+  const NpyHeader h = npz.Header(key);
+  if (h.pickled) {
+    throw Error(where + " is a pickled object array (dtype '" + h.descr +
+                "'), which is never unpickled" + want);
+  }
+  const bool is_string = h.dtype == DType::kUnicode || h.dtype == DType::kBytes;
+  if (is_string != (kind == NpyKind::kString)) {
+    throw Error(where + " has dtype '" + h.descr + "' shape " + h.ShapeString() + want);
+  }
+  return npz.Get(key);
 }
 
 const NpyArray& NpzFile::Get(const std::string& key) const {

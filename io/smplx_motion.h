@@ -1,11 +1,19 @@
-// One BEAT2 sequence's body motion as loaded from `smplxflame_30/<id>.npz`, in SMPL-X's own
-// frame (Y-up, +Z forward, +X the subject's left) and units (radians, metres).
+// One sequence's SMPL-X-layout body motion: BEAT2's `smplxflame_30/<id>.npz` (SMPL-X's own
+// frame: Y-up, +Z forward, +X the subject's left; radians, metres), or an AMASS file
+// (io/amass_motion.h: SMPL-X or SMPL+H widened to 55 joints, Z-up until converted).
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
 
 namespace ikeer::io {
+
+// The body model a motion was fitted with. SMPL+H has the SMPL-X body and hands but no jaw or
+// eyes; its poses are stored widened to the 55 SMPL-X joints with those three at zero.
+enum class SmplSkeleton { kSmplx, kSmplh };
+// The world axis that points up in `poses[0:3]` and `trans`. BEAT2 is Y-up (the SMPL-X
+// model's own frame); AMASS is Z-up (io::AmassZUpToYUp converts).
+enum class UpAxis { kY, kZ };
 
 struct SmplxMotion {
   // Frame rate (BEAT2: `mocap_frame_rate` = 30).
@@ -18,6 +26,8 @@ struct SmplxMotion {
   Eigen::VectorXd betas;
   std::string model = "smplx2020";
   std::string gender = "neutral";
+  SmplSkeleton source_skeleton = SmplSkeleton::kSmplx;
+  UpAxis up_axis = UpAxis::kY;
 
   int frames() const { return static_cast<int>(poses.rows()); }
   double duration_s() const { return frames() / fps; }

@@ -64,14 +64,15 @@ void ExpectMatchesManifest(const NpyArray& a, const std::string& line) {
   const std::vector<std::string> vals =
       f[4].empty() ? std::vector<std::string>() : Split(f[4], ' ');
   ASSERT_EQ(static_cast<int64_t>(vals.size()), a.size());
-  if (a.dtype == DType::kUnicode) {
+  if (a.dtype == DType::kUnicode || a.dtype == DType::kBytes) {
     for (size_t i = 0; i < vals.size(); ++i) {
       EXPECT_EQ(a.StringAt(static_cast<int64_t>(i)), vals[i] == "-" ? "" : HexDecode(vals[i]));
     }
     if (a.size() == 1) {
       EXPECT_EQ(a.ScalarString(), HexDecode(vals[0]));
     }
-  } else if (a.dtype == DType::kFloat32 || a.dtype == DType::kFloat64) {
+  } else if (a.dtype == DType::kFloat16 || a.dtype == DType::kFloat32 ||
+             a.dtype == DType::kFloat64) {
     const std::vector<double> d = a.ToDoubles();
     for (size_t i = 0; i < vals.size(); ++i) {
       const double expected = std::strtod(vals[i].c_str(), nullptr);
@@ -340,6 +341,94 @@ print('ok')
   EXPECT_EQ(back.ToFloats(), values);
 }
 
+// The layouts numpy writes that BEAT2 and AMASS exports use besides plain little-endian C
+// order: Fortran order (any rank), big-endian, float16, byte strings, bool. numpy describes
+// each array as the C-order little-endian array it *means* (np.ascontiguousarray + '<'), which
+// is what we must hold after reading.
+TEST(NpyTest, ReadsFortranOrderBigEndianHalfAndBytesAsNumpyMeansThem) {
+  ScratchDir dir("npy-quirks");
+  auto r = RunPython(R"PY(
+import sys, os
+import numpy as np
+out = sys.argv[1]
+rng = np.random.default_rng(11)
+def canonical(a):
+    dt = a.dtype.newbyteorder('<') if a.dtype.byteorder == '>' else a.dtype
+    return a.astype(dt, order='C')
+def describe(fname, a):
+    c = canonical(a)
+    if c.dtype.kind == 'f':
+        vals = [float(x).hex() for x in c.ravel()]
+    elif c.dtype.kind in 'iub':
+        vals = [str(int(x)) for x in c.ravel()]
+    elif c.dtype.kind == 'S':
+        vals = [x.hex() or '-' for x in c.ravel()]
+    else:
+        vals = [str(x).encode('utf-8').hex() or '-' for x in c.ravel()]
+    return '\t'.join([fname, c.dtype.str, ','.join(str(d) for d in c.shape),
+                      c.tobytes().hex(), ' '.join(vals)])
+arrays = {
+    'fortran_f8_2d': np.asfortranarray(rng.standard_normal((3, 4))),
+    'fortran_f4_3d': np.asfortranarray(rng.standard_normal((2, 3, 4)).astype('<f4')),
+    'fortran_i4_4d': np.asfortranarray(np.arange(2 * 3 * 1 * 5, dtype='<i4').reshape(2, 3, 1, 5)),
+    'fortran_expressions': np.asfortranarray(rng.standard_normal((7, 100)).astype('<f4')),
+    'big_f8': rng.standard_normal((2, 3)).astype('>f8'),
+    'big_f4': np.arange(5, dtype='>f4') * 0.5,
+    'big_i4': np.array([-2**31, -1, 7, 2**31 - 1], '>i4'),
+    'big_i8': np.array([[-2**62, 3]], '>i8'),
+    'big_u2': np.array([0, 1, 65535], '>u2'),
+    'big_f2': np.array([1.5, -2.0, 65504.0], '>f2'),
+    'big_u': np.array(['male', 'f\u00e9male'], '>U7'),
+    'big_fortran_f8': np.asfortranarray(rng.standard_normal((4, 3)).astype('>f8')),
+    'f2': np.array([0.0, -0.0, 1.0, 0.333251953125, 65504.0, 6.0e-8, 6.1035e-05, -np.inf, np.inf,
+                    np.nan, 2.0**-24, 2.0**-14 - 2.0**-24], np.float16),
+    'f2_2d': rng.standard_normal((3, 2)).astype(np.float16),
+    'bytes_0d': np.array(b'female'),
+    'bytes_1d': np.array([b'male', b'', b'neutral']),
+    'bytes_nul': np.array([b'a\x00b']),
+    'bool_2d': np.asfortranarray(rng.integers(0, 2, (3, 2)).astype(bool)),
+    'rate_f8': np.array(120.0000458),
+    'rate_i8': np.array(30),
+}
+with open(os.path.join(out, 'manifest.tsv'), 'w') as m:
+    for name, a in arrays.items():
+        np.save(os.path.join(out, name + '.npy'), a)
+        m.write(describe(name + '.npy', a) + '\n')
+)PY",
+                     dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<std::string> lines = ReadManifest(dir / "manifest.tsv");
+  ASSERT_EQ(lines.size(), 20u);
+  for (const std::string& line : lines) {
+    const std::string file = Split(line, '\t')[0];
+    const NpyArray a = ReadNpyFile((dir / file).string());
+    ExpectMatchesManifest(a, line);
+  }
+  // Written back, what we read is plain C-order little-endian: numpy's own bytes for the
+  // arrays it wrote that way.
+  for (const char* file : {"f2.npy", "f2_2d.npy", "bytes_0d.npy", "bytes_1d.npy"}) {
+    EXPECT_TRUE(SerializeNpy(ReadNpyFile((dir / file).string())) == ReadTextFile(dir / file))
+        << file;
+  }
+  // The scalars as a corpus reader uses them.
+  const NpyArray rate = ReadNpyFile((dir / "rate_f8.npy").string());
+  EXPECT_EQ(rate.ScalarDouble("rate"), 120.0000458);
+  EXPECT_THAT([&] { rate.ScalarInt64("rate"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("expected integer values")));
+  EXPECT_EQ(ReadNpyFile((dir / "rate_i8.npy").string()).ScalarDouble("rate"), 30.0);
+  EXPECT_EQ(ReadNpyFile((dir / "bytes_0d.npy").string()).ScalarString("gender"), "female");
+  EXPECT_EQ(ReadNpyFile((dir / "bytes_nul.npy").string()).StringAt(0), std::string("a\0b", 3));
+  EXPECT_EQ(ReadNpyFile((dir / "big_u.npy").string()).StringAt(1), "f\xc3\xa9male");
+  // The header alone says what was on disk.
+  const std::string fortran = ReadTextFile(dir / "big_fortran_f8.npy");
+  const NpyHeader h = ParseNpyHeader(fortran, "big_fortran_f8.npy");
+  EXPECT_TRUE(h.fortran_order);
+  EXPECT_TRUE(h.big_endian);
+  EXPECT_EQ(h.descr, ">f8");
+  EXPECT_EQ(h.data_bytes, 4u * 3u * 8u);
+  EXPECT_EQ(h.data_offset + h.data_bytes, fortran.size());
+}
+
 // Files numpy writes that we must refuse, each with a message naming the file and the reason.
 TEST(NpyTest, RejectsNumpyFilesWeDoNotSupport) {
   ScratchDir dir("npy-reject");
@@ -348,20 +437,18 @@ import sys, os
 import numpy as np
 out = sys.argv[1]
 np.save(os.path.join(out, 'object.npy'), np.array([{}], dtype=object), allow_pickle=True)
-np.save(os.path.join(out, 'fortran.npy'), np.asfortranarray(np.arange(12.0).reshape(3, 4)))
-np.save(os.path.join(out, 'bigendian.npy'), np.arange(3, dtype='>f4'))
-np.save(os.path.join(out, 'half.npy'), np.zeros(3, np.float16))
 np.save(os.path.join(out, 'complex.npy'), np.zeros(3, np.complex128))
-np.save(os.path.join(out, 'bytes.npy'), np.array([b'ab']))
 np.save(os.path.join(out, 'structured.npy'), np.zeros(2, dtype=[('\u00e9t\u00e9', '<f4')]))
+np.save(os.path.join(out, 'datetime.npy'), np.zeros(2, 'datetime64[s]'))
 )PY",
                      dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"object.npy", "object array"},           {"object.npy", "'|O'"},
-      {"fortran.npy", "Fortran-order"},         {"bigendian.npy", "big-endian dtype '>f4'"},
-      {"half.npy", "unsupported dtype '<f2'"},  {"complex.npy", "unsupported dtype '<c16'"},
-      {"bytes.npy", "unsupported dtype '|S2'"}, {"structured.npy", "structured dtypes"},
+      {"object.npy", "object array"},
+      {"object.npy", "'|O'"},
+      {"complex.npy", "unsupported dtype '<c16'"},
+      {"structured.npy", "structured dtypes"},
+      {"datetime.npy", "unsupported dtype '<M8[s]'"},
   };
   for (const auto& [file, reason] : cases) {
     const std::string path = (dir / file).string();
@@ -373,6 +460,10 @@ np.save(os.path.join(out, 'structured.npy'), np.zeros(2, dtype=[('\u00e9t\u00e9'
       EXPECT_THAT(e.what(), HasSubstr(reason)) << file;
     }
   }
+  // The header of an object array parses (an archive reader decides whether it matters).
+  const NpyHeader h = ParseNpyHeader(ReadTextFile(dir / "object.npy"), "object.npy");
+  EXPECT_TRUE(h.pickled);
+  EXPECT_EQ(h.descr, "|O");
 }
 
 std::string MakeNpy(const std::string& header, const std::string& data, int major = 1) {
@@ -425,6 +516,12 @@ TEST(NpyTest, RejectsMalformedStreamsClearly) {
       {MakeNpy("{'descr': 7, 'fortran_order': False, 'shape': (2,)}", data),
        "expected a dtype string"},
       {MakeNpy("{'descr': '|O', 'fortran_order': False, 'shape': (2,)}", data), "unpickling"},
+      // Claims far beyond the bytes present are refused from the header, before any copy.
+      {MakeNpy("{'descr': '<f8', 'fortran_order': False, 'shape': (1000000000000,)}", data),
+       "needs 8000000000000 bytes, 16 present"},
+      {MakeNpy("{'descr': '<U1000', 'fortran_order': False, 'shape': (1152921504606846976,)}",
+               data),
+       "too many bytes"},
   };
   for (const auto& [bytes, reason] : cases) {
     try {
@@ -485,7 +582,7 @@ TEST(NpyTest, TypedAccessConvertsAndChecks) {
   EXPECT_THAT([&] { a.ScalarDouble("poses"); },
               ::testing::ThrowsMessage<Error>(HasSubstr("poses: expected a single value")));
   EXPECT_THAT([&] { a.StringAt(0, "poses"); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("poses: expected a unicode string")));
+              ::testing::ThrowsMessage<Error>(HasSubstr("poses: expected a string array")));
   EXPECT_THAT(
       [] {
         NpyArray::FromDoubles({2, 3}, {1.0});

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -18,6 +19,7 @@
 
 #include "common/test_util.h"
 #include "io/error.h"
+#include "io/hash.h"
 
 namespace ikeer::io {
 namespace {
@@ -28,6 +30,7 @@ using ::ikeer::testing::RunPython;
 using ::ikeer::testing::ScratchDir;
 using ::ikeer::testing::Split;
 using ::ikeer::testing::WriteTextFile;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
@@ -154,6 +157,34 @@ np.savez(P('model_like.npz'), v_template=np.arange(12.0).reshape(4, 3),
          kintree_table=np.array([[4294967295, 0], [0, 1]], np.int64),
          weights_f16=np.zeros(3, np.float16))
 np.savez(P('nonascii.npz'), **{'pos\u00e9': np.arange(2)})
+# An AMASS-like archive as real releases write it: members a reader needs (float rate, bytes
+# gender, a Fortran-order array) beside an object array and a Fortran float16 member nobody
+# reads; stored and deflated.
+amass = dict(poses=np.asfortranarray(rng.standard_normal((5, 156))),
+             trans=rng.standard_normal((5, 3)).astype('>f4'),
+             gender=np.array(b'female'), mocap_framerate=np.array(120.0000458),
+             betas=rng.standard_normal(16).astype(np.float16),
+             dmpls=np.asfortranarray(rng.standard_normal((5, 8)).astype(np.float16)),
+             markers_latent_vids=np.array([{'C7': 3832}], dtype=object),
+             expressions=np.asfortranarray(rng.standard_normal((5, 100)).astype('<f4')))
+np.savez(P('amass_stored.npz'), **amass)
+np.savez_compressed(P('amass_deflated.npz'), **amass)
+with open(P('amass.tsv'), 'w') as f:
+    for k in ['poses', 'trans', 'betas']:
+        a = np.ascontiguousarray(amass[k].astype(amass[k].dtype.newbyteorder('<')))
+        f.write(k + '\t' + ' '.join(float(x).hex() for x in a.ravel().astype(np.float64)) + '\n')
+# Members whose headers claim far more than they hold: 10^12 elements, and a shape whose
+# element count overflows int64; both must be refused from the header.
+def claim(shape, descr='<f8'):
+    h = "{'descr': '%s', 'fortran_order': False, 'shape': %s, }" % (descr, shape)
+    h = h + ' ' * (63 - (10 + len(h)) % 64) + '\n'
+    return b'\x93NUMPY\x01\x00' + len(h).to_bytes(2, 'little') + h.encode() + b'\x00' * 16
+for name, method in [('huge_stored.npz', zipfile.ZIP_STORED), ('huge_deflated.npz', zipfile.ZIP_DEFLATED)]:
+    with zipfile.ZipFile(P(name), 'w', method) as z:
+        z.writestr('ok.npy', npy_bytes(np.arange(3)))
+        z.writestr('huge.npy', claim('(1000000000000,)'))
+        z.writestr('overflow.npy', claim('(4294967296, 4294967296, 4)'))
+        z.writestr('bigbytes.npy', claim('(2305843009213693952,)', '<U4'))
 with open(P('notzip.npz'), 'w') as f:
     f.write('this is not a zip archive\n' * 10)
 with open(P('single.npz'), 'wb') as f:
@@ -333,8 +364,11 @@ TEST_F(NpzTest, CorruptMembersAreReportedWithTheMemberName) {
 
 TEST_F(NpzTest, RejectsUnsupportedMembersAndArchives) {
   ExpectReadError(Path("object.npz"), {"object.npz:x.npy", "object array", "unpickling"});
-  ExpectReadError(Path("fortran.npz"), {"fortran.npz:f.npy", "Fortran-order"});
-  ExpectReadError(Path("bigendian.npz"), {"bigendian.npz:b.npy", "big-endian dtype '>f8'"});
+  // Fortran order and big-endian are read as numpy means them.
+  EXPECT_EQ(NpzFile::Read(Path("fortran.npz")).Get("f").ToDoubles()[1], 1.0);
+  EXPECT_EQ(NpzFile::Read(Path("fortran.npz")).Get("f").shape, (std::vector<int64_t>{3, 4}));
+  EXPECT_EQ(NpzFile::Read(Path("bigendian.npz")).Get("b").ToDoubles(),
+            (std::vector<double>{0, 1, 2}));
   ExpectReadError(Path("nonnpy.npz"), {"nonnpy.npz:readme.txt", "not a <key>.npy"});
   ExpectReadError(Path("directory.npz"), {"directory.npz:sub/", "not a <key>.npy"});
   ExpectReadError(Path("duplicate.npz"), {"duplicate member 'a.npy'"});
@@ -370,6 +404,89 @@ TEST_F(NpzTest, ReadsOnlyTheRequestedKeys) {
               ThrowsMessage<Error>(HasSubstr("duplicate member 'a.npy'")));
   EXPECT_THAT([&] { NpzFile::Read(Path("nonnpy.npz"), {"a"}); },
               ThrowsMessage<Error>(HasSubstr("readme.txt")));
+}
+
+// The lazy archive: one read, hashed and parsed from the same bytes; only the members asked
+// for are decoded, so an object array or a float16 Fortran member nobody needs never matters.
+TEST_F(NpzTest, ArchiveDecodesOnlyWhatIsAskedFromOneRead) {
+  std::map<std::string, std::vector<double>> expected;
+  for (const std::string& line : Lines(ReadTextFile(*dir_ / "amass.tsv"))) {
+    const std::vector<std::string> f = Split(line, '\t');
+    for (const std::string& v : Split(f[1], ' '))
+      expected[f[0]].push_back(std::strtod(v.c_str(), nullptr));
+  }
+  for (const std::string file : {"amass_stored.npz", "amass_deflated.npz"}) {
+    SCOPED_TRACE(file);
+    // The eager reader refuses the file as a whole (it holds an object array) ...
+    ExpectReadError(Path(file), {"markers_latent_vids.npy", "object array"});
+    // ... the lazy one lists it and reads what it is asked for.
+    const NpzArchive npz = NpzArchive::Open(Path(file));
+    EXPECT_EQ(npz.Sha256(), Sha256FileHex(Path(file)));
+    EXPECT_EQ(npz.Keys(), (std::vector<std::string>{"betas", "dmpls", "expressions", "gender",
+                                                    "markers_latent_vids", "mocap_framerate",
+                                                    "poses", "trans"}));
+    for (const auto& [key, values] : expected) {
+      const NpyArray a = npz.Get(key);
+      EXPECT_EQ(a.ToDoubles(), values) << key;
+    }
+    EXPECT_EQ(npz.Get("poses").shape, (std::vector<int64_t>{5, 156}));
+    EXPECT_EQ(npz.Get("gender").ScalarString(), "female");
+    EXPECT_EQ(npz.Get("mocap_framerate").ScalarDouble(), 120.0000458);
+    const NpyHeader h = npz.Header("markers_latent_vids");
+    EXPECT_TRUE(h.pickled);
+    EXPECT_TRUE(npz.Header("poses").fortran_order);
+    EXPECT_TRUE(npz.Header("trans").big_endian);
+    EXPECT_THAT([&] { npz.Get("markers_latent_vids"); },
+                ThrowsMessage<Error>(
+                    AllOf(HasSubstr(file + ":markers_latent_vids.npy"), HasSubstr("unpickling"))));
+    // A needed member that is pickled, missing or of the wrong kind: file, member, expectation.
+    EXPECT_THAT(
+        [&] { RequireMember(npz, "markers_latent_vids", NpyKind::kNumber, "shape (T, 3)"); },
+        ThrowsMessage<Error>(AllOf(HasSubstr(Path(file) + ": member 'markers_latent_vids'"),
+                                   HasSubstr("pickled object array"),
+                                   HasSubstr("expected a numeric array, shape (T, 3)"))));
+    EXPECT_THAT([&] { RequireMember(npz, "gender", NpyKind::kNumber, "a scalar"); },
+                ThrowsMessage<Error>(AllOf(HasSubstr("member 'gender' has dtype '|S6'"),
+                                           HasSubstr("expected a numeric array, a scalar"))));
+    EXPECT_THAT([&] { RequireMember(npz, "poses", NpyKind::kString, "a scalar"); },
+                ThrowsMessage<Error>(HasSubstr("expected a string (str or bytes), a scalar")));
+    EXPECT_THAT([&] { RequireMember(npz, "mocap_frame_rate", NpyKind::kNumber, "a scalar"); },
+                ThrowsMessage<Error>(AllOf(HasSubstr("member 'mocap_frame_rate' is missing"),
+                                           HasSubstr("has: betas, dmpls"))));
+    EXPECT_EQ(RequireMember(npz, "trans", NpyKind::kNumber, "").ToDoubles(), expected["trans"]);
+    // The same from bytes already in memory.
+    const NpzArchive mem = NpzArchive::FromBytes(ReadTextFile(Path(file)), "mem.npz");
+    EXPECT_EQ(mem.Get("betas").ToDoubles(), expected["betas"]);
+  }
+  EXPECT_THAT([&] { NpzArchive::Open(Path("duplicate.npz")); },
+              ThrowsMessage<Error>(HasSubstr("duplicate member 'a.npy'")));
+  EXPECT_THAT([&] { NpzArchive::Open(Path("corrupt_cd.npz")); },
+              ThrowsMessage<Error>(HasSubstr("corrupt")));
+  EXPECT_THAT([&] { NpzArchive::Open(Path("corrupt_deflated.npz")).Get("b"); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("b.npy"), HasSubstr("corrupt"))));
+  EXPECT_EQ(NpzArchive::Open(Path("corrupt_deflated.npz")).Get("c").size(), 10);
+  EXPECT_TRUE(NpzArchive::Open(Path("empty.npz")).Keys().empty());
+}
+
+// Headers that claim 10^12 elements, or a shape whose size overflows, are refused from the
+// header: the claim is checked against the member's real size before anything is allocated
+// (the test would run out of memory otherwise).
+TEST_F(NpzTest, HugeClaimsAreRefusedBeforeAllocating) {
+  for (const std::string file : {"huge_stored.npz", "huge_deflated.npz"}) {
+    SCOPED_TRACE(file);
+    const NpzArchive npz = NpzArchive::Open(Path(file));
+    EXPECT_EQ(npz.Get("ok").size(), 3);
+    EXPECT_THAT([&] { npz.Get("huge"); },
+                ThrowsMessage<Error>(
+                    AllOf(HasSubstr(file + ":huge.npy"), HasSubstr("needs 8000000000000 bytes"))));
+    EXPECT_THAT([&] { npz.Get("overflow"); },
+                ThrowsMessage<Error>(AllOf(HasSubstr("overflow.npy"), HasSubstr("too many"))));
+    EXPECT_THAT(
+        [&] { npz.Get("bigbytes"); },
+        ThrowsMessage<Error>(AllOf(HasSubstr("bigbytes.npy"), HasSubstr("too many bytes"))));
+    EXPECT_THAT([&] { NpzFile::Read(Path(file), {"huge"}); },
+                ThrowsMessage<Error>(HasSubstr("needs 8000000000000 bytes")));
+  }
 }
 
 // The arrays both sides build from the same formula (i * 0.37 - 5 in IEEE double).

@@ -1,0 +1,42 @@
+// A human motion as global joint frames over time, for any source skeleton: named joints with
+// their parents, and per frame each joint's position p_WJ (m) and orientation R_WJ in the
+// robot's world frame W (Z up, X forward, Y left), at `fps` frames per second.
+//
+// The BVH path fills it (io/bvh_fk.h); resampling to another rate works on it
+// (io/motion_resampling.h). Layout: frame-major, element [t * num_joints() + j].
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ikeer::io {
+
+struct JointMotion {
+  double fps = 0.0;
+  std::vector<std::string> names;  // unique
+  std::vector<int> parents;        // -1 for a root; a parent always precedes its children
+  int num_frames = 0;
+  std::vector<Eigen::Vector3d> p_WJ;
+  std::vector<Eigen::Matrix3d> R_WJ;
+
+  int num_joints() const { return static_cast<int>(names.size()); }
+  double duration_s() const { return num_frames / fps; }
+  const Eigen::Vector3d& position(int t, int j) const { return p_WJ[Index(t, j)]; }
+  const Eigen::Matrix3d& orientation(int t, int j) const { return R_WJ[Index(t, j)]; }
+  // Index of the joint called `name`, or -1.
+  int JointIndex(std::string_view name) const {
+    for (size_t j = 0; j < names.size(); ++j) {
+      if (names[j] == name) return static_cast<int>(j);
+    }
+    return -1;
+  }
+
+ private:
+  size_t Index(int t, int j) const {
+    return static_cast<size_t>(t) * names.size() + static_cast<size_t>(j);
+  }
+};
+
+}  // namespace ikeer::io
