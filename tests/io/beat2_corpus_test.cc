@@ -9,6 +9,7 @@
 
 #include "common/test_util.h"
 #include "io/audio_features.h"
+#include "io/npy.h"
 
 namespace ikeer::io {
 namespace {
@@ -16,6 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using ikeer::testing::RunPython;
 using ikeer::testing::ScratchDir;
+using ::testing::AllOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
@@ -56,6 +58,17 @@ with open(os.path.join(root, "train_test_split.csv"), "w") as f:
 # Broken variants, outside the listing
 np.savez(os.path.join(root, "bad_shape.npz"), poses=np.zeros((10, 164), np.float32),
          trans=np.zeros((10, 3)), mocap_frame_rate=np.array(30, dtype=np.int32))
+# A generator's BEAT2-format file: Fortran-order expressions and poses, an object member,
+# a float rate, bytes gender, big-endian trans; and one whose needed member is pickled.
+gen_poses = (rng.standard_normal((12, 165)) * 0.1).astype(np.float32)
+np.savez(os.path.join(root, "generated.npz"), poses=np.asfortranarray(gen_poses),
+         trans=np.zeros((12, 3), '>f8'), betas=np.zeros(300, np.float16),
+         expressions=np.asfortranarray(np.zeros((12, 100))), model=np.array("smplx2020"),
+         gender=np.array(b"female"), mocap_frame_rate=np.array(30.0),
+         meta=np.array([{"generator": "x"}], dtype=object))
+np.save(os.path.join(root, "generated_poses.npy"), gen_poses)
+np.savez(os.path.join(root, "pickled_poses.npz"), poses=np.array([gen_poses], dtype=object),
+         trans=np.zeros((12, 3)))
 np.savez(os.path.join(root, "bad_frames.npz"), poses=np.zeros((10, 165), np.float32),
          trans=np.zeros((9, 3)))
 np.savez(os.path.join(root, "no_trans.npz"), poses=np.zeros((10, 165), np.float32))
@@ -166,6 +179,24 @@ TEST_F(Beat2CorpusTest, MalformedMotionNamesTheFileAndTheProblem) {
     EXPECT_THAT(e.what(), HasSubstr("trans"));
   }
   EXPECT_THROW(Beat2Corpus::LoadAudio((root() / "wave16k" / "6_carla_1_3_3.wav").string()), Error);
+}
+
+// Only the members BEAT2's layout needs are decoded, in whatever layout numpy wrote them.
+TEST_F(Beat2CorpusTest, GeneratedFilesWithForeignMembersLoad) {
+  const NpzArchive npz = NpzArchive::Open((root() / "generated.npz").string());
+  const SmplxMotion m = Beat2Corpus::LoadMotion(npz);
+  EXPECT_EQ(m.frames(), 12);
+  EXPECT_EQ(m.fps, 30.0);
+  EXPECT_EQ(m.gender, "female");
+  const std::vector<float> expected =
+      ReadNpyFile((root() / "generated_poses.npy").string()).ToFloats();
+  for (int t = 0; t < 12; ++t) {
+    for (int k = 0; k < 165; ++k) ASSERT_EQ(m.poses(t, k), expected[t * 165 + k]) << t << " " << k;
+  }
+  EXPECT_THAT([&] { Beat2Corpus::LoadMotion((root() / "pickled_poses.npz").string()); },
+              ::testing::ThrowsMessage<Error>(
+                  AllOf(HasSubstr("pickled_poses.npz: member 'poses' is a pickled object array"),
+                        HasSubstr("expected a numeric array, shape (T, 165)"))));
 }
 
 TEST_F(Beat2CorpusTest, AudioAlignsByTimeWhateverItsLength) {
