@@ -212,6 +212,24 @@ struct FdCloser {
   ~FdCloser() { ::close(fd); }
 };
 
+// Opens `path` for reading; Error unless it is a regular file. `size` receives its size.
+int OpenRegularFile(const std::string& path, uint64_t* size) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw Error(path + ": cannot stat: " + std::strerror(err));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw Error(path + ": not a regular file");
+  }
+  *size = static_cast<uint64_t>(st.st_size);
+  return fd;
+}
+
 // Up to `n` bytes from the start of `fd` (for diagnosing a file libarchive refused).
 std::string ReadPrefix(int fd, size_t n) {
   std::string out(n, '\0');
@@ -248,13 +266,9 @@ NpzFile NpzFile::FromBytes(std::string_view data, const std::string& name,
 }
 
 NpzFile NpzFile::ReadFile(const std::string& path, const std::vector<std::string>* keys) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  uint64_t size = 0;
+  const int fd = OpenRegularFile(path, &size);
   const FdCloser closer{fd};
-  struct stat st;
-  if (::fstat(fd, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
-  const uint64_t size = static_cast<uint64_t>(st.st_size);
 
   NpzFile npz;
   npz.path_ = path;
@@ -284,13 +298,10 @@ NpzFile NpzFile::ReadMemory(std::string_view data, const std::string& name,
 }
 
 NpzArchive NpzArchive::Open(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  uint64_t size = 0;
+  const int fd = OpenRegularFile(path, &size);
   const FdCloser closer{fd};
-  struct stat st;
-  if (::fstat(fd, &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
-  std::string bytes(static_cast<size_t>(st.st_size), '\0');
+  std::string bytes(static_cast<size_t>(size), '\0');
   size_t got = 0;
   while (got < bytes.size()) {
     const ssize_t r = ::pread(fd, bytes.data() + got, bytes.size() - got, static_cast<off_t>(got));
