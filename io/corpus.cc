@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "io/beat2_corpus.h"
+#include "io/hash.h"
 
 namespace ikeer::io {
 namespace {
@@ -28,6 +29,11 @@ int SequenceRef::TagInt(const std::string& name, int fallback) const {
     v = v * 10 + (c - '0');
   }
   return v;
+}
+
+SmplxMotion Corpus::LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const {
+  *sha256 = Sha256FileHex(ref.motion_path);
+  return LoadMotion(ref);
 }
 
 Audio Corpus::LoadAudio(const SequenceRef& ref) const {

@@ -62,6 +62,9 @@ class Corpus {
 
   // Decodes one sequence's motion. Error (unreadable: the file is named) or MotionShapeError.
   virtual SmplxMotion LoadMotion(const SequenceRef& ref) const = 0;
+  // The same, and the SHA-256 (hex) of the motion file's bytes into *sha256. The default hashes
+  // the file and then decodes it; a format whose reader holds the bytes anyway reads it once.
+  virtual SmplxMotion LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const;
   // The sequence's audio at 16 kHz mono (resampled / downmixed if the file is not); Error if
   // it is missing or unreadable. The default reads ref.audio_path.
   virtual Audio LoadAudio(const SequenceRef& ref) const;

@@ -32,8 +32,7 @@ class LoadStage : public Stage {
   StageResult Process(Sequence& seq) override {
     Metrics m;
     try {
-      seq.source_hash = io::Sha256FileHex(seq.ref.motion_path);
-      seq.motion = corpus_.LoadMotion(seq.ref);
+      seq.motion = corpus_.LoadMotionAndHash(seq.ref, &seq.source_hash);
     } catch (const io::MotionShapeError& e) {
       return StageResult::Drop("shape_mismatch", e.what());
     } catch (const Error& e) {
