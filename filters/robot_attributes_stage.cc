@@ -80,8 +80,7 @@ class RobotAttributesStage : public curation::Stage {
     }
     setup_ = r.retarget;
     map_ = &setup_->map;
-    for (const char* name : retarget::kPhumaMpjpeKeypoints)
-      mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
+    mpjpe_keypoints_ = retarget::LoadMetricPointSets(*map_, *robot_).g_mpjpe;
     for (const retarget::FootDescription& foot : robot_->feet) {
       foot_points_.push_back(foot.toe);
       foot_points_.push_back(foot.heel);

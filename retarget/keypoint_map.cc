@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "io/error.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/robot_kinematics.h"
 #include "retarget/smplx_skeleton.h"
 #include "retarget/yaml_file_reader.h"
@@ -50,8 +51,9 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
   const MapReader reader(yaml_path);
   const YAML::Node root = reader.Load();
   if (!root.IsMap()) reader.Fail("(top level)", "must be a mapping");
-  reader.CheckKeys(root, "",
-                   {"robot", "stages", "calibration_pose", "root_scale", "chains", "keypoints"});
+  reader.CheckKeys(
+      root, "",
+      {"robot", "stages", "calibration_pose", "root_scale", "chains", "keypoints", "metrics"});
   const RobotModel& model = robot.model;
   const std::string urdf = robot.urdf_path.string();
 
@@ -262,6 +264,7 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
     reader.Fail("keypoints." + root_kp.name + ".robot",
                 "the root keypoint must be on the robot's root link '" + model.root_link() + "'");
   }
+  ParseMetricPointSets(root["metrics"], map, robot);  // validated at load; the stages read it
   return map;
 }
 

@@ -25,6 +25,11 @@
 //       parent: <keypoint>            # every keypoint but the one root
 //       chain: <chain> | rigid        # how the target position hangs from the parent's
 //       weights: {<stage>: {position: w, rotation: w}}   # for every stage in `stages`
+//   metrics:                         # the metrics' point sets, by keypoint name, validated
+//     g_mpjpe: [...]                 # here and read with LoadMetricPointSets
+//     jerk: [...]                    # (retarget/metrics/metric_point_sets.h)
+//     energy: [...]
+//     align: [{keypoint: <name>, link: <link or point>, scale: root | <chain>}, ...]
 //
 // Conventions (frames: W robot world = Z-up world of HumanKeypoints, J a human joint frame,
 // F the keypoint's rotation link, R the robot root body):

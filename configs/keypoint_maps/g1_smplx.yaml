@@ -167,3 +167,28 @@ keypoints:
     weights:
       ik_init: {position: 100, rotation: 10}
       refine: {position: 10, rotation: 10}
+
+# The point sets of the metrics and of the energy envelope (metrics.md), by keypoint name
+# (retarget/keypoint_map.h documents the keys). A robot with fewer or more limbs lists its own.
+metrics:
+  # G_MPJPE (retarget_metrics, robot_attributes' pose_error): PHUMA's 12 keypoints.
+  g_mpjpe: [left_hip, right_hip, left_knee, right_knee, left_ankle, right_ankle,
+            left_shoulder, right_shoulder, left_elbow, right_elbow, left_wrist, right_wrist]
+  # Jerk: the tracked points of the hands and feet.
+  jerk: [left_wrist, right_wrist, left_ankle, right_ankle]
+  # The upper-body motion energy E_m: the tracked points of these keypoints, stacked, in the
+  # world frame (the energy_envelope loss, ikeer_refine's ncc_before / ncc_after and
+  # retarget_metrics' ncc_robot all use it).
+  energy: [torso, left_shoulder, left_elbow, left_wrist, right_shoulder, right_elbow, right_wrist]
+  # Align and L1 diversity: the robot links (or robot.yaml points) standing for the upper-body
+  # joints U, pelvis-relative; `keypoint` gives the human joint (its BEAT2 mean speed
+  # normalises the link in the streaming metric, times the scale of chain `scale`, `root` for
+  # the root scale). The shoulders are the yaw links' origins, where the upper arm turns.
+  align:
+    - {keypoint: torso, link: torso_link, scale: root}
+    - {keypoint: left_shoulder, link: left_shoulder_yaw_link, scale: left_arm}
+    - {keypoint: right_shoulder, link: right_shoulder_yaw_link, scale: right_arm}
+    - {keypoint: left_elbow, link: left_elbow_link, scale: left_arm}
+    - {keypoint: right_elbow, link: right_elbow_link, scale: right_arm}
+    - {keypoint: left_wrist, link: left_wrist_yaw_link, scale: left_arm}
+    - {keypoint: right_wrist, link: right_wrist_yaw_link, scale: right_arm}

@@ -13,6 +13,7 @@
 #include "curation/open_job.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
+#include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 
 namespace ikeer::curation {
@@ -30,6 +31,7 @@ struct PreparedVariant {
   std::shared_ptr<const retarget::RobotDescription> robot;
   std::shared_ptr<const OpenedJob> opened;  // its robot, retarget section, corpus, stages
   std::string metrics_stage;                // id of its (last) retarget_metrics stage
+  std::shared_ptr<const retarget::KeypointMap> map;  // the job's retarget: keypoint map
   fs::path run_dir;
 };
 
@@ -138,6 +140,11 @@ EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registr
     }
     if (v.job.robot.empty()) d.Add(v.config.line, Where(i), what + " has no robot");
     v.robot = v.opened->resources.robot;
+    // The job's keypoint map (its retarget: section), which its retarget_metrics stage uses.
+    if (v.opened->resources.retarget) {
+      v.map = std::shared_ptr<const retarget::KeypointMap>(v.opened->resources.retarget,
+                                                           &v.opened->resources.retarget->map);
+    }
     if (!out.empty() && !options.restart) {
       const std::string conflict = ResumeConflict(v.run_dir, v.job);
       if (!conflict.empty()) d.Add(v.config.line, Where(i), conflict);
@@ -194,7 +201,7 @@ EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registr
            << "\n";
     }
     summary.runs.push_back(s);
-    inputs.variants.push_back({v.config.label, v.run_dir, v.metrics_stage, v.robot});
+    inputs.variants.push_back({v.config.label, v.run_dir, v.metrics_stage, v.robot, v.map});
   }
 
   // ---- the table and its files -----------------------------------------------------------

@@ -15,6 +15,7 @@
 #include "io/npy.h"
 #include "io/onsets.h"
 #include "io/tar_writer.h"
+#include "retarget/keypoint_map.h"
 #include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/robot_description.h"
@@ -205,14 +206,15 @@ void CheckShape(const io::NpyArray& a, int64_t rows, int64_t cols, const std::st
 }
 
 // Calls fn(span, positions, fps) for every sample in `by_shard` (shard file -> samples), with
-// `positions` (T, 3·7) the pelvis-relative positions of EvalUpperLinks() by the robot's FK of
-// the sample's root_pos / root_quat / dof.
+// `positions` (T, 3·K) the pelvis-relative positions of the variant map's metrics.align points
+// by the robot's FK of the sample's root_pos / root_quat / dof.
 void ForEachRobotSample(
     const EvalVariantRun& run, const std::map<std::string, std::vector<SampleSpan>>& by_shard,
     const std::function<void(const SampleSpan&, const Eigen::MatrixXd&, double)>& fn) {
   const retarget::RobotModel& model = run.robot->model;
-  std::vector<int> frames;
-  for (const EvalUpperLink& u : EvalUpperLinks()) frames.push_back(model.FrameIndex(u.link));
+  if (!run.map) throw Error("eval: variant " + run.label + " has no keypoint map");
+  const std::vector<retarget::AlignPoint> frames =
+      retarget::LoadMetricPointSets(*run.map, *run.robot).align;
   retarget::RobotData<double> data(model);
   const RunLayout layout{run.run_dir};
   for (const auto& [shard, spans] : by_shard) {
@@ -263,7 +265,8 @@ void ForEachRobotSample(
                                                     model.num_q());
         retarget::ForwardKinematics(model, p_WR, R_WR, q_t, &data);
         for (size_t i = 0; i < frames.size(); ++i) {
-          const Eigen::Vector3d p_WL = retarget::FramePose(model, data, frames[i]).p;
+          const Eigen::Vector3d p_WL =
+              retarget::TransformPoint(data.X_WB[frames[i].body], frames[i].p_BP);
           rel.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) = (p_WL - p_WR).transpose();
         }
       }
@@ -273,17 +276,6 @@ void ForEachRobotSample(
 }
 
 }  // namespace
-
-const std::vector<EvalUpperLink>& EvalUpperLinks() {
-  static const std::vector<EvalUpperLink> links = [] {
-    std::vector<EvalUpperLink> l;
-    for (const retarget::UpperBodyLink& u : retarget::kUpperBodyLinks) {
-      l.push_back({u.link, u.human_joint});
-    }
-    return l;
-  }();
-  return links;
-}
 
 const std::vector<std::string>& EvalMetricKeys() {
   static const std::vector<std::string> keys = {
@@ -365,8 +357,14 @@ EvalTable ComputeEvalTable(const EvalTableInputs& in) {
   }
   std::vector<int> human_upper(retarget::kUpperBodyJoints.begin(),
                                retarget::kUpperBodyJoints.end());
+  // The like-for-like human joints: those the first variant's links stand for.
   std::vector<int> human_links;
-  for (const EvalUpperLink& u : EvalUpperLinks()) human_links.push_back(u.human_joint);
+  if (!in.variants.front().map)
+    throw Error("eval: variant " + in.variants.front().label + " has no keypoint map");
+  for (const retarget::AlignPoint& a :
+       retarget::LoadMetricPointSets(*in.variants.front().map, *in.variants.front().robot).align) {
+    human_links.push_back(a.human_joint);
+  }
   Eigen::VectorXd speed_upper(human_upper.size());
   for (size_t i = 0; i < human_upper.size(); ++i) {
     speed_upper(i) = retarget::kBeat2MeanJointSpeed[human_upper[i]];

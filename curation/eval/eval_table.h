@@ -17,24 +17,25 @@
 //       undefined (null: e.g. skating when the robot feet never touch the ground) is left out
 //       of that column's mean; a column with no defined value is NaN (null in JSON), never 0.
 //   align
-//       BEAT2 BC (retarget/metrics/align_bc.h) of the 7 robot links standing for the upper-body
-//       joints U (torso_link <- spine3, shoulder_yaw <- shoulders, elbow <- elbows, wrist_yaw
-//       <- wrists), pelvis-relative, recomputed from the shard samples (root_pos, root_quat,
-//       dof: float32) by the robot's FK, in two passes as metrics.md defines it: pass 1 takes
-//       each link's mean speed over every frame of every scored sample of *this variant* (the
-//       corpus being scored; MeanSpeedAccumulator), pass 2 normalises by it, finds the beats
-//       and scores them against the audio onsets. Corpus BC = Σ BC_seq·(T − 2M) / Σ (T − 2M)
-//       over the samples (AlignAccumulator; samples of T <= 2M or without audio onsets are
-//       skipped and counted). NaN if some link never moves (its mean speed is 0).
+//       BEAT2 BC (retarget/metrics/align_bc.h) of the robot links standing for the upper-body
+//       joints U (the variant's keypoint map, metrics.align; the G1's: torso_link <- spine3,
+//       shoulder_yaw <- shoulders, elbow <- elbows, wrist_yaw <- wrists), pelvis-relative,
+//       recomputed from the shard samples (root_pos, root_quat, dof: float32) by the robot's FK, in
+//       two passes as metrics.md defines it: pass 1 takes each link's mean speed over every frame
+//       of every scored sample of *this variant* (the corpus being scored; MeanSpeedAccumulator),
+//       pass 2 normalises by it, finds the beats and scores them against the audio onsets. Corpus
+//       BC = Σ BC_seq·(T − 2M) / Σ (T − 2M) over the samples (AlignAccumulator; samples of T <= 2M
+//       or without audio onsets are skipped and counted). NaN if some link never moves (its mean
+//       speed is 0).
 //   diversity
-//       L1 diversity Σ S / Σ T (metrics.md) of the same 7 pelvis-relative link positions from
+//       L1 diversity Σ S / Σ T (metrics.md) of the same pelvis-relative link positions from
 //       the shard samples.
 //   human (the source, one row for all variants: the reference retargeting should approach)
 //       align: BC of the 13 upper-body joints U with BEAT2's mean joint speeds (the code of
-//       record, HumanAlign); align_links: the like-for-like figure, BC of the 7 joints the
-//       robot links stand for, each normalised by its own mean speed over the scored samples
-//       (two passes, exactly as the robot rows); diversity: L1 diversity of those 7 joints;
-//       ncc: the frame-weighted ncc_human of the first variant's manifest. Human motion and
+//       record, HumanAlign); align_links: the like-for-like figure, BC of the joints the
+//       first variant's robot links stand for, each normalised by its own mean speed over the
+//       scored samples (two passes, exactly as the robot rows); diversity: L1 diversity of those
+//       joints; ncc: the frame-weighted ncc_human of the first variant's manifest. Human motion and
 //       audio come from the corpus through the first variant's `load` and `human_fk` stages
 //       (each sequence is decoded once per pass).
 // Audio onsets (for robot and human alike) come from each sample's audio span as the load
@@ -58,17 +59,10 @@
 
 namespace ikeer::retarget {
 struct RobotDescription;
-}
+class KeypointMap;
+}  // namespace ikeer::retarget
 
 namespace ikeer::curation {
-
-// The robot links that stand for the upper-body joints U in the Align and diversity columns,
-// with the SMPL-X joint each stands for (the set the retarget_metrics stage uses).
-struct EvalUpperLink {
-  const char* link;
-  int human_joint;
-};
-const std::vector<EvalUpperLink>& EvalUpperLinks();
 
 // One variant's finished run.
 struct EvalVariantRun {
@@ -76,6 +70,9 @@ struct EvalVariantRun {
   std::filesystem::path run_dir;                            // a merged, complete run folder
   std::string metrics_stage = "retarget_metrics";           // id of its retarget_metrics stage
   std::shared_ptr<const retarget::RobotDescription> robot;  // the job's robot
+  // The keypoint map of its retarget_metrics stage: the links of the Align and diversity
+  // columns (metrics.align), the set the stage itself uses.
+  std::shared_ptr<const retarget::KeypointMap> map;
 };
 
 // Decodes one corpus sequence with audio and human keypoints (the `load` and `human_fk` stages).

@@ -1,33 +1,60 @@
-// The point sets the retargeting metrics are defined over (metrics.md), in one place so that
-// retarget_metrics' per-sequence numbers, robot_attributes' thresholds and `ikeer eval`'s table
-// measure the same points.
+// The point sets the retargeting metrics are defined over (metrics.md), declared per robot in
+// its keypoint map's `metrics:` section (configs/keypoint_maps/*.yaml) rather than in code, so
+// that a robot with fewer or more limbs is configuration only, and so that retarget_metrics'
+// per-sequence numbers, robot_attributes' thresholds, ikeer_refine's energy envelope and
+// `ikeer eval`'s table measure the same points:
+//
+//   metrics:
+//     g_mpjpe: [<keypoint>, ...]   # G_MPJPE: these keypoints' tracked points vs their targets
+//     jerk:    [<keypoint>, ...]   # jerk of these keypoints' tracked points (hands, feet)
+//     energy:  [<keypoint>, ...]   # the upper-body motion signal m(t) (upper_body_energy.h)
+//     align:                       # Align (BEAT2 BC) and L1 diversity, pelvis-relative:
+//       - {keypoint: <keypoint>,   #   its human joint is the one this point stands for
+//          link: <URDF link or robot.yaml point>,   # the point measured
+//          scale: root | <chain>}  #   whose scale multiplies that joint's BEAT2 mean speed
+//
+// Every list must be non-empty and name keypoints of the map, each at most once. KeypointMap::
+// Load validates the section (a problem is an Error "keypoint map <file>: metrics.<key>: ...");
+// the stages read it with LoadMetricPointSets.
+//
+//   const MetricPointSets sets = LoadMetricPointSets(map, robot);
+//   for (int k : sets.g_mpjpe) map.keypoint(k) ...
 #pragma once
 
-#include <array>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
 
 namespace ikeer::retarget {
 
-// PHUMA's 12 G_MPJPE keypoints, by keypoint-map name (configs/keypoint_maps/g1_smplx.yaml).
-inline constexpr std::array<const char*, 12> kPhumaMpjpeKeypoints = {
-    "left_hip",      "right_hip",      "left_knee",  "right_knee",  "left_ankle", "right_ankle",
-    "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist"};
+class KeypointMap;
+struct RobotDescription;
 
-// The G1 links standing for the upper-body joints U of the Align metric: the SMPL-X joint whose
-// motion they follow (and whose BEAT2 mean speed normalises them in the streaming metric) and
-// the keypoint-map chain whose scale applies ("" = the root's).
-struct UpperBodyLink {
-  const char* link;
-  int human_joint;
-  const char* chain;
+// One entry of metrics.align.
+struct AlignPoint {
+  int keypoint = -1;     // index in the map
+  int human_joint = -1;  // SMPL-X joint (the keypoint's)
+  std::string link;      // as written: a URDF link or a robot.yaml point
+  int body = 0;          // the point, resolved on the robot model
+  Eigen::Vector3d p_BP = Eigen::Vector3d::Zero();
+  std::string chain;  // the scale's chain; empty = the root scale
 };
-inline constexpr std::array<UpperBodyLink, 7> kUpperBodyLinks = {{
-    {"torso_link", 9, ""},
-    {"left_shoulder_yaw_link", 16, "left_arm"},
-    {"right_shoulder_yaw_link", 17, "right_arm"},
-    {"left_elbow_link", 18, "left_arm"},
-    {"right_elbow_link", 19, "right_arm"},
-    {"left_wrist_yaw_link", 20, "left_arm"},
-    {"right_wrist_yaw_link", 21, "right_arm"},
-}};
+
+struct MetricPointSets {
+  std::vector<int> g_mpjpe;  // keypoint indices, in the declared order
+  std::vector<int> jerk;
+  std::vector<int> energy;
+  std::vector<AlignPoint> align;
+};
+
+// Parses `metrics_node` (the map file's `metrics:` value) against `map` and `robot`. Throws
+// Error naming the map file and the key.
+MetricPointSets ParseMetricPointSets(const YAML::Node& metrics_node, const KeypointMap& map,
+                                     const RobotDescription& robot);
+
+// Reads the `metrics:` section of map.path() (the map as loaded against `robot`).
+MetricPointSets LoadMetricPointSets(const KeypointMap& map, const RobotDescription& robot);
 
 }  // namespace ikeer::retarget

@@ -16,7 +16,7 @@
 #include "retarget/ground_contact.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
-#include "retarget/metrics/energy_ncc.h"
+#include "retarget/metrics/upper_body_energy.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/stages/losses/builtin_losses.h"
@@ -44,10 +44,6 @@ constexpr char kDefaultLosses[] = R"([
   {loss: skating, weight: 1},
   {loss: smoothness, weight: 1e-4}
 ])";
-// The upper-body keypoints whose energy envelope the NCC metrics report.
-const std::vector<std::string> kUpperBody = {"torso",      "left_shoulder",  "left_elbow",
-                                             "left_wrist", "right_shoulder", "right_elbow",
-                                             "right_wrist"};
 
 std::shared_ptr<const LossRegistry> BuiltinRegistry() {
   auto r = std::make_shared<LossRegistry>();
@@ -177,11 +173,7 @@ class IkeerRefineStage : public curation::Stage {
     options_.iterations = static_cast<int>(p.GetInt("iterations"));
     options_.outer_iterations = static_cast<int>(p.GetInt("outer_iterations"));
     options_.line_search_steps = static_cast<int>(p.GetInt("line_search_steps"));
-    for (const std::string& name : kUpperBody) {
-      for (const Keypoint& k : map_.keypoints()) {
-        if (k.name == name) upper_body_.push_back({k.body, k.p_BP});
-      }
-    }
+    metric_sets_ = LoadMetricPointSets(map_, *robot_);
   }
 
   StageResult Process(Sequence& seq) override {
@@ -259,13 +251,9 @@ class IkeerRefineStage : public curation::Stage {
     return n > 0 ? sum / static_cast<double>(n) : 0.0;
   }
 
+  // The metric's E_m (all T frames, one-sided at the ends), as retarget_metrics reports it.
   double EnvelopeNcc(const RobotTrajectory& traj, const Eigen::VectorXd& energy) const {
-    const int T = traj.frames();
-    if (energy.size() != T || T < 3 || upper_body_.empty()) {
-      return std::numeric_limits<double>::quiet_NaN();
-    }
-    // The metric's E_m (all T frames, one-sided at the ends), as retarget_metrics reports it.
-    return EnergyNcc(PointSignal(robot_->model, upper_body_, traj), traj.fps, energy);
+    return UpperBodyEnergyNcc(robot_->model, map_, metric_sets_, traj, energy);
   }
 
   double LimitViolation(const RobotTrajectory& traj) const {
@@ -286,7 +274,7 @@ class IkeerRefineStage : public curation::Stage {
   bool neutral_;
   std::vector<WeightedLoss> losses_;
   RefineOptions options_;
-  std::vector<BodyPoint> upper_body_;
+  MetricPointSets metric_sets_;  // the upper-body energy set of ncc_before / ncc_after
 };
 
 }  // namespace

@@ -9,9 +9,9 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/metrics/align_bc.h"
 #include "retarget/metrics/energy_ncc.h"
-#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/retarget_setup.h"
+#include "retarget/metrics/upper_body_energy.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -27,10 +27,6 @@ using curation::StageResult;
 constexpr char kStageName[] = "retarget_metrics";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const int kHumanUpper[] = {9, 16, 17, 18, 19, 20, 21};
-const char* const kJerkLinks[] = {"left_wrist_yaw_link", "right_wrist_yaw_link",
-                                  "left_ankle_roll_link", "right_ankle_roll_link"};
-
 class RetargetMetricsStage : public curation::Stage {
  public:
   RetargetMetricsStage(const Params& p, const curation::JobResources& r)
@@ -41,12 +37,10 @@ class RetargetMetricsStage : public curation::Stage {
     if (r.retarget == nullptr) throw Error(std::string(kStageName) + ": the job has no retarget");
     setup_ = r.retarget;
     map_ = &setup_->map;
-    const RobotModel& model = robot_->model;
-    for (const char* name : kPhumaMpjpeKeypoints)
-      mpjpe_keypoints_.push_back(map_->KeypointIndex(name));
-    for (const UpperBodyLink& u : kUpperBodyLinks)
-      upper_frames_.push_back(model.FrameIndex(u.link));
-    for (const char* link : kJerkLinks) jerk_frames_.push_back(model.FrameIndex(link));
+    // The point sets of the robot's keypoint map (metric_point_sets.h).
+    sets_ = LoadMetricPointSets(*map_, *robot_);
+    mpjpe_keypoints_ = sets_.g_mpjpe;
+    for (const AlignPoint& a : sets_.align) human_upper_.push_back(a.human_joint);
     for (size_t f = 0; f < robot_->feet.size() && f < 2; ++f) {
       foot_points_.push_back(robot_->feet[f].toe);
       foot_points_.push_back(robot_->feet[f].heel);
@@ -78,9 +72,8 @@ class RetargetMetricsStage : public curation::Stage {
     p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
     p_target.reserve(p_robot.capacity());
     Eigen::MatrixXd feet(T, 3 * foot_points_.size());
-    Eigen::MatrixXd effectors(T, 3 * jerk_frames_.size());
-    Eigen::MatrixXd upper_world(T, 3 * upper_frames_.size());
-    Eigen::MatrixXd upper_rel(T, 3 * upper_frames_.size());
+    Eigen::MatrixXd effectors(T, 3 * sets_.jerk.size());
+    Eigen::MatrixXd upper_rel(T, 3 * sets_.align.size());
     RobotData<double> data(model);
     for (int t = 0; t < T; ++t) {
       const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
@@ -95,12 +88,13 @@ class RetargetMetricsStage : public curation::Stage {
       for (size_t i = 0; i < foot_points_.size(); ++i) {
         feet.block<1, 3>(t, 3 * i) = data.p_WP[foot_points_[i]].transpose();
       }
-      for (size_t i = 0; i < jerk_frames_.size(); ++i) {
-        effectors.block<1, 3>(t, 3 * i) = FramePose(model, data, jerk_frames_[i]).p.transpose();
+      for (size_t i = 0; i < sets_.jerk.size(); ++i) {
+        const Keypoint& kp = map_->keypoint(sets_.jerk[i]);
+        effectors.block<1, 3>(t, 3 * i) = TransformPoint(data.X_WB[kp.body], kp.p_BP).transpose();
       }
-      for (size_t i = 0; i < upper_frames_.size(); ++i) {
-        const Eigen::Vector3d p = FramePose(model, data, upper_frames_[i]).p;
-        upper_world.block<1, 3>(t, 3 * i) = p.transpose();
+      for (size_t i = 0; i < sets_.align.size(); ++i) {
+        const AlignPoint& a = sets_.align[i];
+        const Eigen::Vector3d p = TransformPoint(data.X_WB[a.body], a.p_BP);
         upper_rel.block<1, 3>(t, 3 * i) = (p - p_WR).transpose();
       }
     }
@@ -122,46 +116,48 @@ class RetargetMetricsStage : public curation::Stage {
     m["skating_mps"] = SkatingVelocity(feet, fps, 0.0, skating_threshold_);
     m["jerk_mps3"] = Jerk(effectors, fps);
     // L1 diversity of this sequence, S / T (metrics.md; the corpus value is Σ S / Σ T), over the
-    // pelvis-relative positions of the upper-body links, and of the same 7 human joints.
+    // pelvis-relative positions of the upper-body links, and of the same human joints.
     m["l1_diversity_robot"] = T > 0 ? L1DiversitySum(upper_rel) / T : kNaN;
     {
-      Eigen::MatrixXd h(T, 3 * std::size(kHumanUpper));
+      Eigen::MatrixXd h(T, 3 * human_upper_.size());
       for (int t = 0; t < T; ++t) {
-        for (size_t i = 0; i < std::size(kHumanUpper); ++i) {
+        for (size_t i = 0; i < human_upper_.size(); ++i) {
           h.block<1, 3>(t, 3 * i) =
-              (human.position(t, kHumanUpper[i]) - human.position(t, 0)).transpose();
+              (human.position(t, human_upper_[i]) - human.position(t, 0)).transpose();
         }
       }
       m["l1_diversity_human"] = T > 0 ? L1DiversitySum(h) / T : kNaN;
     }
 
     if (seq.has_audio && seq.audio_energy.size() == T) {
-      Eigen::MatrixXd human_upper(T, 3 * std::size(kHumanUpper));
-      Eigen::MatrixXd human_upper_rel(T, 3 * std::size(kHumanUpper));
-      Eigen::VectorXd human_speed(std::size(kHumanUpper));
+      Eigen::MatrixXd human_upper(T, 3 * human_upper_.size());
+      Eigen::MatrixXd human_upper_rel(T, 3 * human_upper_.size());
+      Eigen::VectorXd human_speed(human_upper_.size());
       for (int t = 0; t < T; ++t) {
-        for (size_t i = 0; i < std::size(kHumanUpper); ++i) {
-          const Eigen::Vector3d p = human.position(t, kHumanUpper[i]);
+        for (size_t i = 0; i < human_upper_.size(); ++i) {
+          const Eigen::Vector3d p = human.position(t, human_upper_[i]);
           human_upper.block<1, 3>(t, 3 * i) = p.transpose();
           human_upper_rel.block<1, 3>(t, 3 * i) = (p - human.position(t, 0)).transpose();
         }
       }
-      for (size_t i = 0; i < std::size(kHumanUpper); ++i) {
-        human_speed(i) = kBeat2MeanJointSpeed[kHumanUpper[i]];
+      for (size_t i = 0; i < human_upper_.size(); ++i) {
+        human_speed(i) = kBeat2MeanJointSpeed[human_upper_[i]];
       }
-      // The same 7 joints as the robot links: the like-for-like comparison.
+      // The same joints as the robot links: the like-for-like comparison.
       m["align_human_links"] =
           AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
-      m["ncc_robot"] = EnergyNcc(upper_world, fps, seq.audio_energy);
+      // The upper-body energy the refinement optimises and reports (upper_body_energy.h).
+      m["ncc_robot"] = UpperBodyEnergyNcc(model, *map_, sets_, traj, seq.audio_energy);
       m["ncc_human"] = EnergyNcc(human_upper, fps, seq.audio_energy);
       m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;
-      Eigen::VectorXd mean_speed(upper_frames_.size());
-      for (size_t i = 0; i < std::size(kUpperBodyLinks); ++i) {
+      const std::vector<AlignPoint>& align = sets_.align;
+      Eigen::VectorXd mean_speed(align.size());
+      for (size_t i = 0; i < align.size(); ++i) {
         double scale = scaling.root_scale;
         for (const auto& c : scaling.chains) {
-          if (c.name == kUpperBodyLinks[i].chain) scale = c.scale;
+          if (c.name == align[i].chain) scale = c.scale;
         }
-        mean_speed(i) = kBeat2MeanJointSpeed[kUpperBodyLinks[i].human_joint] * scale;
+        mean_speed(i) = kBeat2MeanJointSpeed[align[i].human_joint] * scale;
       }
       m["align_robot"] = AlignSequence(upper_rel, mean_speed, fps, seq.audio, mode_).bc;
     } else {
@@ -177,7 +173,8 @@ class RetargetMetricsStage : public curation::Stage {
   const double skating_threshold_;
   std::shared_ptr<const RetargetSetup> setup_;
   const KeypointMap* map_ = nullptr;  // setup_->map
-  std::vector<int> mpjpe_keypoints_, upper_frames_, jerk_frames_, foot_points_, foot_side_;
+  MetricPointSets sets_;              // the map's metric point sets
+  std::vector<int> mpjpe_keypoints_, human_upper_, foot_points_, foot_side_;
 };
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "retarget/human_fk.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -201,6 +202,50 @@ TEST(KeypointMapTest, ErrorsForMissingStageWeightsUnknownKeysAndOrder) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), AllOf(HasSubstr("ik_nit"), HasSubstr(MapYaml().string())));
   }
+}
+
+// The metrics' point sets come from the map: the G1's are the sets the metrics were defined
+// over before they were configuration (PHUMA's 12 keypoints; Align's 7 links, written out here
+// from metrics.md), and every broken entry names its key.
+TEST(KeypointMapTest, MetricPointSetsFromTheMap) {
+  const KeypointMap map = KeypointMap::Load(MapYaml(), G1());
+  const MetricPointSets sets = LoadMetricPointSets(map, G1());
+  std::vector<std::string> g_mpjpe;
+  for (int k : sets.g_mpjpe) g_mpjpe.push_back(map.keypoint(k).name);
+  EXPECT_EQ(g_mpjpe, (std::vector<std::string>{"left_hip", "right_hip", "left_knee", "right_knee",
+                                               "left_ankle", "right_ankle", "left_shoulder",
+                                               "right_shoulder", "left_elbow", "right_elbow",
+                                               "left_wrist", "right_wrist"}));
+  const std::vector<std::pair<std::string, int>> align = {
+      {"torso_link", 9},           {"left_shoulder_yaw_link", 16}, {"right_shoulder_yaw_link", 17},
+      {"left_elbow_link", 18},     {"right_elbow_link", 19},       {"left_wrist_yaw_link", 20},
+      {"right_wrist_yaw_link", 21}};
+  ASSERT_EQ(sets.align.size(), align.size());
+  for (size_t i = 0; i < align.size(); ++i) {
+    EXPECT_EQ(sets.align[i].link, align[i].first);
+    EXPECT_EQ(sets.align[i].human_joint, align[i].second);
+    const RobotModel::Frame& f = G1().model.frame(G1().model.FrameIndex(align[i].first));
+    EXPECT_EQ(sets.align[i].body, f.body);
+    EXPECT_EQ(sets.align[i].chain, i == 0 ? "" : (i % 2 == 1 ? "left_arm" : "right_arm"));
+  }
+  EXPECT_EQ(sets.energy.size(), 7u);
+  EXPECT_EQ(map.keypoint(sets.jerk[0]).robot, "left_wrist_yaw_link");
+
+  ScratchDir dir("kpmap_metrics");
+  EXPECT_THAT(LoadError(EditedMap(dir, "\nmetrics:\n", "\nmetricz:\n")), HasSubstr("metricz"));
+  EXPECT_THAT(LoadError(EditedMap(dir, "jerk: [left_wrist,", "jerk: [left_hand,")),
+              AllOf(HasSubstr("metrics.jerk[0]"), HasSubstr("'left_hand'")));
+  EXPECT_THAT(LoadError(EditedMap(dir, "jerk: [left_wrist, right_wrist,",
+                                  "jerk: [left_wrist, left_wrist,")),
+              AllOf(HasSubstr("metrics.jerk[1]"), HasSubstr("twice")));
+  EXPECT_THAT(
+      LoadError(EditedMap(dir, "link: torso_link, scale: root", "link: torso, scale: root")),
+      AllOf(HasSubstr("metrics.align[0].link"), HasSubstr("'torso'")));
+  EXPECT_THAT(
+      LoadError(EditedMap(dir, "link: torso_link, scale: root", "link: torso_link, scale: spine")),
+      AllOf(HasSubstr("metrics.align[0].scale"), HasSubstr("'spine'")));
+  EXPECT_THAT(LoadError(EditedMap(dir, "  energy: [torso,", "  energy: []\n  nrg: [torso,")),
+              AllOf(HasSubstr("edited_map.yaml"), HasSubstr("metrics")));
 }
 
 // ---------------------------------------------------------------- derived offsets

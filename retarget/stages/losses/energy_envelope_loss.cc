@@ -9,6 +9,7 @@
 
 #include "io/error.h"
 #include "retarget/metrics/energy_ncc.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/energy_envelope.h"
 
@@ -83,9 +84,14 @@ class EnergyEnvelopeLoss : public Loss {
   explicit EnergyEnvelopeLoss(const curation::Params& p)
       : names_(p.GetStringList("keypoints")), min_std_(p.GetDouble("min_std")) {}
 
-  void Bind(const RobotDescription&, const KeypointMap& map) override {
+  void Bind(const RobotDescription& robot, const KeypointMap& map) override {
     points_.clear();
-    for (const std::string& name : names_) {
+    // Default: the map's upper-body energy set, the points the NCC metrics report.
+    std::vector<std::string> names = names_;
+    if (names.empty()) {
+      for (int k : LoadMetricPointSets(map, robot).energy) names.push_back(map.keypoint(k).name);
+    }
+    for (const std::string& name : names) {
       int k = -1;
       try {
         k = map.KeypointIndex(name);
@@ -171,10 +177,9 @@ Eigen::VectorXd InteriorMotionEnergy(const Eigen::MatrixXd& signal, double fps) 
 
 LossInfo EnergyEnvelopeLossInfo() {
   curation::ParamDecls d;
-  d.StringList("keypoints",
-               {"torso", "left_shoulder", "left_elbow", "left_wrist", "right_shoulder",
-                "right_elbow", "right_wrist"},
-               "keypoint-map keypoints whose stacked positions are the motion signal m")
+  d.StringList("keypoints", {},
+               "keypoint-map keypoints whose stacked positions are the motion signal m (empty: "
+               "the map's metrics.energy, the points the NCC metrics report)")
       .Double("min_std", 1e-3, 1e-9, 1e3, "floor on the std of E_m (m/s) used to normalise it");
   return {"energy_envelope",
           "L_EE = 1 - NCC(E_m, E_a): motion energy envelope vs audio log-mel energy, as "
