@@ -1,13 +1,11 @@
-// The project's G1 description (configs/robots/unitree_g1_29dof) and the robot.yaml loader:
-// the URDF against Unitree's published reference file (figures and FK), the SDK joint order,
-// the declared points and feet, and the errors for broken inputs.
+// The project's G1 description (configs/robots/unitree_g1_29dof) and the robot.yaml loader: the
+// SDK joint order, the declared points and feet, and the errors for broken inputs. (Every
+// robot's URDF against its maker's file: robot_catalog_test.cc.)
 #include <gtest/gtest.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
 #include <functional>
-#include <random>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -22,7 +20,6 @@ namespace {
 
 using ikeer::testing::ReadTextFile;
 using ikeer::testing::ScratchDir;
-using ikeer::testing::SharedDir;
 using ikeer::testing::SourceDir;
 using ikeer::testing::WriteTextFile;
 
@@ -101,118 +98,7 @@ TEST(RobotDescriptionTest, LoadsG1InSdkOrder) {
   ExpectErrorMentions([&] { g1.foot("middle"); }, {"'middle'", "robot.yaml"});
 }
 
-// The URDF carries no mesh, visual or material element, and NOTICE credits Unitree as BSD-3
-// requires.
-TEST(RobotDescriptionTest, UrdfIsMeshFreeAndNoticeIsComplete) {
-  const std::string urdf = ReadTextFile(G1Dir() / "g1_29dof.urdf");
-  for (const char* tag : {"<mesh", "<visual", "<material", "STL"}) {
-    EXPECT_EQ(urdf.find(tag), std::string::npos) << tag;
-  }
-  const std::string notice = ReadTextFile(G1Dir() / "NOTICE");
-  for (const char* part :
-       {"Copyright (c) 2016-2022 HangZhou YuShu TECHNOLOGY CO.,LTD. (\"Unitree Robotics\")",
-        "BSD 3-Clause", "unitreerobotics/unitree_ros",
-        "robots/g1_description/g1_29dof_rev_1_0.urdf", "LICENSE-NOTE.md",
-        "Redistributions of source code must retain the above copyright notice",
-        "Redistributions in binary form must reproduce the above copyright notice",
-        "Neither the name of the copyright holder",
-        "THIS SOFTWARE IS PROVIDED BY THE COPYRIGHT "
-        "HOLDERS AND CONTRIBUTORS \"AS IS\""}) {
-    EXPECT_NE(notice.find(part), std::string::npos) << part;
-  }
-}
-
-Eigen::Quaterniond Quat(const urdf::Rotation& r) { return Eigen::Quaterniond(r.w, r.x, r.y, r.z); }
-Eigen::Vector3d Vec(const urdf::Vector3& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
-
-// (2) Against Unitree's published URDF: the same links and joints with the same origins, axes,
-// limits and inertials (read through urdfdom on both sides), and the same FK for every link.
-TEST(RobotDescriptionTest, MatchesUnitreeReferenceUrdf) {
-  if (SharedDir().empty()) GTEST_SKIP() << "shared reference data not present";
-  const std::filesystem::path ref_path = SharedDir() / "robots/unitree_g1/g1_29dof.urdf";
-  if (!std::filesystem::exists(ref_path)) GTEST_SKIP() << ref_path << " not present";
-  const urdf::ModelInterfaceSharedPtr ref = urdf::parseURDF(ReadTextFile(ref_path));
-  const urdf::ModelInterfaceSharedPtr own =
-      urdf::parseURDF(ReadTextFile(G1Dir() / "g1_29dof.urdf"));
-  ASSERT_NE(ref, nullptr);
-  ASSERT_NE(own, nullptr);
-
-  std::set<std::string> ref_links, own_links;
-  for (const auto& [name, link] : ref->links_) ref_links.insert(name);
-  for (const auto& [name, link] : own->links_) own_links.insert(name);
-  EXPECT_EQ(own_links, ref_links);
-  ASSERT_EQ(own->joints_.size(), ref->joints_.size());
-
-  for (const auto& [name, rj] : ref->joints_) {
-    const urdf::JointConstSharedPtr oj = own->getJoint(name);
-    ASSERT_NE(oj, nullptr) << name;
-    EXPECT_EQ(oj->type, rj->type) << name;
-    EXPECT_EQ(oj->parent_link_name, rj->parent_link_name) << name;
-    EXPECT_EQ(oj->child_link_name, rj->child_link_name) << name;
-    const urdf::Pose& ro = rj->parent_to_joint_origin_transform;
-    const urdf::Pose& oo = oj->parent_to_joint_origin_transform;
-    EXPECT_LT((Vec(oo.position) - Vec(ro.position)).norm(), 1e-12) << name;
-    EXPECT_LT(Quat(oo.rotation).angularDistance(Quat(ro.rotation)), 1e-12) << name;
-    if (rj->type == urdf::Joint::FIXED) continue;
-    EXPECT_LT((Vec(oj->axis) - Vec(rj->axis)).norm(), 1e-12) << name;
-    ASSERT_NE(oj->limits, nullptr) << name;
-    EXPECT_DOUBLE_EQ(oj->limits->lower, rj->limits->lower) << name;
-    EXPECT_DOUBLE_EQ(oj->limits->upper, rj->limits->upper) << name;
-    EXPECT_DOUBLE_EQ(oj->limits->velocity, rj->limits->velocity) << name;
-    EXPECT_DOUBLE_EQ(oj->limits->effort, rj->limits->effort) << name;
-  }
-  for (const auto& [name, rl] : ref->links_) {
-    const urdf::LinkConstSharedPtr ol = own->getLink(name);
-    ASSERT_NE(ol, nullptr) << name;
-    ASSERT_EQ(ol->inertial == nullptr, rl->inertial == nullptr) << name;
-    if (rl->inertial == nullptr) continue;
-    const urdf::Inertial& a = *ol->inertial;
-    const urdf::Inertial& b = *rl->inertial;
-    EXPECT_DOUBLE_EQ(a.mass, b.mass) << name;
-    EXPECT_LT((Vec(a.origin.position) - Vec(b.origin.position)).norm(), 1e-15) << name;
-    EXPECT_LT(Quat(a.origin.rotation).angularDistance(Quat(b.origin.rotation)), 1e-12) << name;
-    for (auto [x, y] : {std::pair{a.ixx, b.ixx},
-                        {a.ixy, b.ixy},
-                        {a.ixz, b.ixz},
-                        {a.iyy, b.iyy},
-                        {a.iyz, b.iyz},
-                        {a.izz, b.izz}}) {
-      EXPECT_DOUBLE_EQ(x, y) << name;
-    }
-  }
-
-  // FK of every link, both files through the same loader, random configurations and poses.
-  RobotModelOptions options;
-  options.joint_order = SdkOrder();
-  const RobotModel own_model =
-      RobotModel::FromUrdfFile((G1Dir() / "g1_29dof.urdf").string(), options);
-  const RobotModel ref_model = RobotModel::FromUrdfFile(ref_path.string(), options);
-  EXPECT_DOUBLE_EQ(own_model.total_mass(), ref_model.total_mass());
-  RobotData<double> own_data(own_model), ref_data(ref_model);
-  std::mt19937_64 rng(42);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  double worst = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::Vector3d p_WR(u(rng), u(rng), u(rng));
-    const Eigen::Matrix3d R_WR =
-        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
-    Eigen::VectorXd q(29);
-    for (int i = 0; i < 29; ++i) {
-      const RobotModel::Joint& j = own_model.joint(i);
-      q(i) = j.lower + 0.5 * (u(rng) + 1.0) * (j.upper - j.lower);
-    }
-    ForwardKinematics(own_model, p_WR, R_WR, q, &own_data);
-    ForwardKinematics(ref_model, p_WR, R_WR, q, &ref_data);
-    for (const std::string& link : ref_links) {
-      const Pose<double> a = FramePose(own_model, own_data, own_model.FrameIndex(link));
-      const Pose<double> b = FramePose(ref_model, ref_data, ref_model.FrameIndex(link));
-      worst = std::max({worst, (a.p - b.p).norm(), (a.R - b.R).cwiseAbs().maxCoeff()});
-    }
-    worst = std::max(
-        worst, (CenterOfMass(own_model, own_data) - CenterOfMass(ref_model, ref_data)).norm());
-  }
-  EXPECT_LT(worst, 1e-12);
-}
+// The URDF against Unitree's published file and the NOTICE: robot_catalog_test.cc (every robot).
 
 // At q = 0 with the pelvis at the origin, the G1 stands straight: both soles flat, 0.7-0.8 m
 // below the pelvis, mirror images of each other; the hands hang beside the body.
