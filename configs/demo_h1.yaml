@@ -1,0 +1,28 @@
+# The demo job for the Unitree H1 (19 DoF): configs/demo.yaml (the full method, both filters,
+# trimming) with the robot and its keypoint map swapped - a robot is configuration only
+# (README "Adding a robot"). Paths are relative to this file; --set overrides any key.
+#   ikeer run configs/demo_h1.yaml                   # -> demo_out/run_h1
+name: demo_h1
+corpus:
+  format: beat2
+  path: ../demo_out/corpus
+robot: robots/unitree_h1/robot.yaml
+stages:
+  - stage: load
+  - stage: human_plausibility
+  - stage: human_fk
+  - stage: ik_init
+    params: {keypoint_map: keypoint_maps/h1_smplx.yaml}
+  - stage: ikeer_refine
+    params: {keypoint_map: keypoint_maps/h1_smplx.yaml}
+  - stage: robot_attributes
+    params:
+      keypoint_map: keypoint_maps/h1_smplx.yaml
+      reach_keypoints: [left_hand, right_hand]   # the H1 has no wrists
+  - stage: retarget_metrics
+    params: {keypoint_map: keypoint_maps/h1_smplx.yaml}
+trim: {policy: trim, min_piece_s: 4.0, margin_s: 0.5}
+output:
+  dir: ../demo_out/run_h1
+  shard_max_mb: 64
+  gmr_export: true
