@@ -29,20 +29,21 @@ const std::vector<Column>& Columns() {
        "mean horizontal speed of the robot's toe and heel points while within 2.5 mm of the "
        "ground; NaN when the feet never touch it (never 0)"},
       {"align", "Align ↑",
-       "BEAT2 beat consistency (BC, not ×10) of the 7 robot links standing for the upper-body "
-       "joints (torso, shoulders, elbows, wrists), pelvis-relative, each link's speed "
+       "BEAT2 beat consistency (BC, not ×10) of the robot links standing for the upper-body "
+       "joints (the keypoint map's metrics.align: torso or head, shoulders, elbows, wrists), "
+       "pelvis-relative, each link's speed "
        "normalised by its mean speed over this variant's scored samples (metrics.md); corpus "
        "value Σ BC·(T − 120) / Σ (T − 120)"},
       {"ncc", "NCC ↑",
-       "NCC(E_m, E_a): motion energy of the upper-body keypoints against the audio energy "
-       "envelope (method.md)"},
+       "NCC(E_m, E_a): motion energy of the upper-body keypoints (metrics.energy, what the "
+       "energy-envelope loss optimises) against the audio energy envelope (method.md)"},
       {"jerk", "jerk (m/s³) ↓",
-       "mean ‖Δ³p‖·fps³ of the wrists and feet (wrist_yaw and ankle_roll links) at the motion's "
-       "frame rate"},
+       "mean ‖Δ³p‖·fps³ of the hands and feet (the keypoint map's metrics.jerk points) at the "
+       "motion's frame rate"},
       {"joint_violation", "joint violation (rad) ↓",
        "mean amount beyond the URDF joint limits over all frames and joints"},
       {"diversity", "diversity (m) ↑",
-       "L1 diversity Σ S / Σ T (metrics.md) of the 7 pelvis-relative upper-body link "
+       "L1 diversity Σ S / Σ T (metrics.md) of the same pelvis-relative upper-body link "
        "positions"},
       {"fps", "frames/s",
        "speed of the variant's run: frames processed ÷ wall time of the run in this evaluation "
@@ -80,7 +81,8 @@ std::string SequencesSentence(const EvalTable& t) {
 std::string HumanSentence(const EvalTable& t) {
   return "Align of the human source, the reference retargeting should approach: " +
          Cell(t.human.align_links) +
-         " like-for-like (the 7 joints the robot links stand for, each normalised by its mean "
+         " like-for-like (the joints the first robot's links stand for, each normalised by its "
+         "mean "
          "speed over these samples, as the robot rows are; NCC and diversity over the same "
          "joints), " +
          Cell(t.human.align) +

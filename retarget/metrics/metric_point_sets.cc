@@ -12,8 +12,10 @@ namespace ikeer::retarget {
 MetricPointSets ParseMetricPointSets(const YAML::Node& node, const KeypointMap& map,
                                      const RobotDescription& robot) {
   const YamlFileReader reader(map.path(), "keypoint map");
-  if (!node) reader.Fail("metrics", "missing (the point sets of the metrics; see "
-                                    "retarget/metrics/metric_point_sets.h)");
+  if (!node)
+    reader.Fail("metrics",
+                "missing (the point sets of the metrics; see "
+                "retarget/metrics/metric_point_sets.h)");
   reader.CheckKeys(node, "metrics", {"g_mpjpe", "jerk", "energy", "align"});
   const auto keypoint = [&](const YAML::Node& n, const std::string& key) {
     const std::string name = reader.String(n, key);

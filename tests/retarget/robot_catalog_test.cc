@@ -29,18 +29,19 @@ using ikeer::testing::SharedDir;
 using ikeer::testing::SourceDir;
 
 struct RobotCase {
-  const char* folder;     // configs/robots/<folder>
-  const char* urdf;       // the project's URDF in that folder
-  const char* reference;  // the maker's URDF under ../shared/robots
-  const char* map;        // configs/keypoint_maps/<map>
-  int dof;                // as the maker publishes it
+  const char* folder;               // configs/robots/<folder>
+  const char* urdf;                 // the project's URDF in that folder
+  const char* reference;            // the maker's URDF under ../shared/robots
+  const char* map;                  // configs/keypoint_maps/<map>
+  int dof;                          // as the maker publishes it
   std::vector<std::string> notice;  // what NOTICE must carry
 };
 
 std::ostream& operator<<(std::ostream& os, const RobotCase& c) { return os << c.folder; }
 
 const std::vector<std::string> kBsd3 = {
-    "BSD 3-Clause", "LICENSE-NOTE.md",
+    "BSD 3-Clause",
+    "LICENSE-NOTE.md",
     "Redistributions of source code must retain the above copyright notice",
     "Redistributions in binary form must reproduce the above copyright notice",
     "Neither the name of the copyright holder",
@@ -168,8 +169,7 @@ TEST_P(RobotCatalogTest, DescriptionAndMapLoad) {
   EXPECT_EQ(robot.model.num_q(), GetParam().dof);
   ASSERT_EQ(robot.feet.size(), 2u);
   RobotData<double> data(robot.model);
-  ForwardKinematics(robot.model, Eigen::Vector3d::Zero().eval(),
-                    Eigen::Matrix3d::Identity().eval(),
+  ForwardKinematics(robot.model, Eigen::Vector3d::Zero().eval(), Eigen::Matrix3d::Identity().eval(),
                     Eigen::VectorXd::Zero(robot.model.num_q()).eval(), &data);
   const FootDescription& left = robot.foot("left");
   const FootDescription& right = robot.foot("right");
@@ -197,9 +197,9 @@ TEST_P(RobotCatalogTest, DescriptionAndMapLoad) {
   EXPECT_NEAR(s.chains[2].scale, s.chains[3].scale, 0.05 * s.chains[2].scale);
 }
 
-const std::vector<std::string> kUnitree =
-    With(kBsd3, {"Copyright (c) 2016-2022 HangZhou YuShu TECHNOLOGY CO.,LTD. (\"Unitree Robotics\")",
-                 "unitreerobotics/unitree_ros"});
+const std::vector<std::string> kUnitree = With(
+    kBsd3, {"Copyright (c) 2016-2022 HangZhou YuShu TECHNOLOGY CO.,LTD. (\"Unitree Robotics\")",
+            "unitreerobotics/unitree_ros"});
 
 INSTANTIATE_TEST_SUITE_P(
     Robots, RobotCatalogTest,
@@ -211,9 +211,7 @@ INSTANTIATE_TEST_SUITE_P(
         RobotCase{"booster_t1", "t1_29dof.urdf", "booster_t1/T1_29dof.urdf", "t1_smplx.yaml", 29,
                   With(kBsd3, {"Copyright (c) 2025, BoosterRobotics",
                                "BoosterRobotics/booster_assets", "robots/T1/T1_29dof.urdf"})}),
-    [](const ::testing::TestParamInfo<RobotCase>& info) {
-      return std::string(info.param.folder);
-    });
+    [](const ::testing::TestParamInfo<RobotCase>& info) { return std::string(info.param.folder); });
 
 }  // namespace
 }  // namespace ikeer::retarget

@@ -46,10 +46,10 @@ std::string Replace(std::string text, const std::string& from, const std::string
 }
 
 TEST(RobotsTest, ShippedRobotsPassRobotCheck) {
-  for (const auto& [robot, map] : std::vector<std::pair<std::string, std::string>>{
-           {"unitree_g1_29dof", "g1_smplx.yaml"},
-           {"unitree_h1", "h1_smplx.yaml"},
-           {"booster_t1", "t1_smplx.yaml"}}) {
+  for (const auto& [robot, map] :
+       std::vector<std::pair<std::string, std::string>>{{"unitree_g1_29dof", "g1_smplx.yaml"},
+                                                        {"unitree_h1", "h1_smplx.yaml"},
+                                                        {"booster_t1", "t1_smplx.yaml"}}) {
     const testing::CommandResult r =
         RunIkeer("robot-check " + (Configs() / "robots" / robot / "robot.yaml").string() +
                  " --map " + (Configs() / "keypoint_maps" / map).string());
@@ -59,9 +59,9 @@ TEST(RobotsTest, ShippedRobotsPassRobotCheck) {
     EXPECT_THAT(r.output, HasSubstr("every name resolved")) << robot;
   }
   // Without a map, and a robot.yaml that is not there.
-  EXPECT_EQ(RunIkeer("robot-check " + (Configs() / "robots/unitree_h1/robot.yaml").string())
-                .exit_code,
-            0);
+  EXPECT_EQ(
+      RunIkeer("robot-check " + (Configs() / "robots/unitree_h1/robot.yaml").string()).exit_code,
+      0);
   const testing::CommandResult missing = RunIkeer("robot-check /nonexistent/robot.yaml");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.output, HasSubstr("error: "));
@@ -133,8 +133,8 @@ TEST(RobotsTest, ARobotThatOnlyThisTestKnows) {
     // A metric point set naming an undeclared keypoint.
     WriteTextFile(dir / "bad_metrics.yaml",
                   Replace(ReadTextFile(map), "jerk: [left_wrist,", "jerk: [left_hand,"));
-    const testing::CommandResult r = RunIkeer("robot-check " + robot.string() + " --map " +
-                                              (dir / "bad_metrics.yaml").string());
+    const testing::CommandResult r =
+        RunIkeer("robot-check " + robot.string() + " --map " + (dir / "bad_metrics.yaml").string());
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_THAT(r.output, HasSubstr("metrics.jerk[0]"));
     EXPECT_THAT(r.output, HasSubstr("'left_hand'"));
@@ -142,10 +142,9 @@ TEST(RobotsTest, ARobotThatOnlyThisTestKnows) {
   {
     // Overlapping capsules at the zero pose (the torso capsule grown into the arms).
     fs::copy(dir / "robot", dir / "fat", fs::copy_options::recursive);
-    WriteTextFile(dir / "fat/collision.yaml",
-                  Replace(ReadTextFile(dir / "fat/collision.yaml"),
-                          "b: [0.001, 0.0, 0.187], radius: 0.087}",
-                          "b: [0.001, 0.0, 0.187], radius: 0.3}"));
+    WriteTextFile(dir / "fat/collision.yaml", Replace(ReadTextFile(dir / "fat/collision.yaml"),
+                                                      "b: [0.001, 0.0, 0.187], radius: 0.087}",
+                                                      "b: [0.001, 0.0, 0.187], radius: 0.3}"));
     const testing::CommandResult r = RunIkeer("robot-check " + (dir / "fat/robot.yaml").string());
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_THAT(r.output, HasSubstr("error: zero pose: capsules of torso_link and"));
@@ -159,8 +158,7 @@ TEST(RobotsTest, ARobotThatOnlyThisTestKnows) {
                          "  - stage: load\n  - stage: human_fk\n"
                          "  - stage: ik_init\n    params: {keypoint_map: robot/map.yaml}\n"
                          "  - stage: ikeer_refine\n    params: {keypoint_map: robot/map.yaml}\n"
-                         "  - stage: robot_attributes\n    params: {keypoint_map: robot/map.yaml, "
-                         "reach_samples: 20000}\n"
+                         "  - stage: robot_attributes\n    params: {keypoint_map: robot/map.yaml}\n"
                          "  - stage: retarget_metrics\n    params: {keypoint_map: robot/map.yaml}\n"
                          "output: {dir: out, gmr_export: true}\n");
   const testing::CommandResult run = RunIkeer("run " + job.string() + " --threads 2");
@@ -204,10 +202,10 @@ print(n)
 TEST(RobotsTest, DemoCorpusThroughEveryRobot) {
   const ScratchDir dir("robots_demo");
   const fs::path corpus = testing::DemoCorpus(3, 8.0, 7);
-  for (const auto& [job, robot, dof] : std::vector<std::tuple<std::string, std::string, int>>{
-           {"demo.yaml", "unitree_g1_29dof", 29},
-           {"demo_h1.yaml", "unitree_h1", 19},
-           {"demo_t1.yaml", "booster_t1", 29}}) {
+  for (const auto& [job, robot, dof] :
+       std::vector<std::tuple<std::string, std::string, int>>{{"demo.yaml", "unitree_g1_29dof", 29},
+                                                              {"demo_h1.yaml", "unitree_h1", 19},
+                                                              {"demo_t1.yaml", "booster_t1", 29}}) {
     const fs::path out = dir / robot;
     const testing::CommandResult r =
         RunIkeer("run " + (Configs() / job).string() + " --threads 2 --out " + out.string() +
@@ -229,7 +227,8 @@ TEST(RobotsTest, DemoCorpusThroughEveryRobot) {
             << job << " " << row["id"];
       }
     }
-    const testing::CommandResult py = RunPython(R"(
+    const testing::CommandResult py =
+        RunPython(R"(
 import glob, io, json, sys, tarfile, numpy as np
 out, robot, dof = sys.argv[1], sys.argv[2], int(sys.argv[3])
 run = json.load(open(out + "/run.json"))
@@ -254,8 +253,7 @@ for f in gmr:
 assert samples > 0 and len(gmr) == samples, (samples, len(gmr))
 print(samples)
 )",
-                                                out.string() + " " + robot + " " +
-                                                    std::to_string(dof));
+                  out.string() + " " + robot + " " + std::to_string(dof));
     EXPECT_EQ(py.exit_code, 0) << job << "\n" << py.output;
   }
 }

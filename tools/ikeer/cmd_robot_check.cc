@@ -39,7 +39,7 @@ namespace fs = std::filesystem;
 using retarget::RobotModel;
 
 // Thresholds of the checks (what counts as a problem), each with its reason.
-constexpr double kFlatSoleM = 1e-3;      // contact points of one sole level within 1 mm
+constexpr double kFlatSoleM = 1e-3;       // contact points of one sole level within 1 mm
 constexpr double kZeroPoseDepthM = 1e-3;  // capsules may touch, not overlap, at the zero pose
 constexpr double kScaleLow = 0.3;         // a human->robot scale outside [0.3, 2] is suspect
 constexpr double kScaleHigh = 2.0;
@@ -220,8 +220,8 @@ void CheckMap(const retarget::RobotDescription& robot, const fs::path& map_path,
   const RobotModel& model = robot.model;
   r->Info(std::to_string(map->num_keypoints()) + " keypoints, every name resolved:");
   for (const retarget::Keypoint& kp : map->keypoints()) {
-    r->Info("  " + kp.name + " <- SMPL-X " + std::string(retarget::SmplxJointName(kp.human_joint)) + ": " +
-            kp.robot + " (rotation " + kp.robot_rotation + ")" +
+    r->Info("  " + kp.name + " <- SMPL-X " + std::string(retarget::SmplxJointName(kp.human_joint)) +
+            ": " + kp.robot + " (rotation " + kp.robot_rotation + ")" +
             (kp.foot >= 0 ? ", on foot " + robot.feet[static_cast<size_t>(kp.foot)].name : ""));
   }
   const retarget::MetricPointSets sets = retarget::LoadMetricPointSets(*map, robot);
@@ -240,8 +240,8 @@ void CheckMap(const retarget::RobotDescription& robot, const fs::path& map_path,
     const RobotModel::Joint& joint = model.joint(j);
     if (qc(j) < joint.lower || qc(j) > joint.upper) {
       r->Error("calibration_pose: " + joint.name + " = " + Num(qc(j)) + " rad is outside its " +
-               "limits [" + Num(joint.lower) + ", " + Num(joint.upper) + "] (" +
-               map_path.string() + ")");
+               "limits [" + Num(joint.lower) + ", " + Num(joint.upper) + "] (" + map_path.string() +
+               ")");
     }
   }
   CheckCollisions(robot, qc, "calibration", false, r);
@@ -285,8 +285,8 @@ cli::Action Setup(CLI::App* sub) {
     std::cout << "robot-check " << *robot_yaml << "\n";
     std::unique_ptr<retarget::RobotDescription> robot;
     try {
-      robot = std::make_unique<retarget::RobotDescription>(
-          retarget::LoadRobotDescription(*robot_yaml));
+      robot =
+          std::make_unique<retarget::RobotDescription>(retarget::LoadRobotDescription(*robot_yaml));
     } catch (const Error& e) {
       r.Error(e.what());
       std::cout << "1 error\n";

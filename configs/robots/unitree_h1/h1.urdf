@@ -7,7 +7,7 @@
   Copyright (c) 2016-2022 HangZhou YuShu TECHNOLOGY CO.,LTD. ("Unitree Robotics"); see NOTICE
   in this folder). Joint origins, axes, position / velocity / effort limits, link inertials
   and fixed frames carry the published values. Left out: meshes, visual elements and mesh
-  collision elements, materials and the <mujoco> block. The primitive collision shapes
+  collision elements, materials and the MuJoCo compiler block. The primitive collision shapes
   (cylinders, spheres, the foot boxes) are kept because they describe the sole and the limbs'
   envelope without any mesh.
 
