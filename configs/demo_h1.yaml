@@ -7,20 +7,19 @@ corpus:
   format: beat2
   path: ../demo_out/corpus
 robot: robots/unitree_h1/robot.yaml
+# How the human maps onto the robot, for every stage (keypoint map; human foot-contact rule).
+retarget: {keypoint_map: keypoint_maps/h1_smplx.yaml}
 stages:
   - stage: load
   - stage: human_plausibility
   - stage: human_fk
+  - stage: retarget_targets
   - stage: ik_init
-    params: {keypoint_map: keypoint_maps/h1_smplx.yaml}
   - stage: ikeer_refine
-    params: {keypoint_map: keypoint_maps/h1_smplx.yaml}
   - stage: robot_attributes
     params:
-      keypoint_map: keypoint_maps/h1_smplx.yaml
       reach_keypoints: [left_hand, right_hand]   # the H1 has no wrists
   - stage: retarget_metrics
-    params: {keypoint_map: keypoint_maps/h1_smplx.yaml}
 trim: {policy: trim, min_piece_s: 4.0, margin_s: 0.5}
 output:
   dir: ../demo_out/run_h1

@@ -7,19 +7,17 @@ corpus:
   format: beat2
   path: ../demo_out/corpus
 robot: robots/booster_t1/robot.yaml
+# How the human maps onto the robot, for every stage (keypoint map; human foot-contact rule).
+retarget: {keypoint_map: keypoint_maps/t1_smplx.yaml}
 stages:
   - stage: load
   - stage: human_plausibility
   - stage: human_fk
+  - stage: retarget_targets
   - stage: ik_init
-    params: {keypoint_map: keypoint_maps/t1_smplx.yaml}
   - stage: ikeer_refine
-    params: {keypoint_map: keypoint_maps/t1_smplx.yaml}
   - stage: robot_attributes
-    params:
-      keypoint_map: keypoint_maps/t1_smplx.yaml
   - stage: retarget_metrics
-    params: {keypoint_map: keypoint_maps/t1_smplx.yaml}
 trim: {policy: trim, min_piece_s: 4.0, margin_s: 0.5}
 output:
   dir: ../demo_out/run_t1

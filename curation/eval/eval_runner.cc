@@ -29,8 +29,8 @@ struct PreparedVariant {
   EvalVariantConfig config;
   JobConfig job;
   std::shared_ptr<const retarget::RobotDescription> robot;
-  std::shared_ptr<const OpenedJob> opened;  // its robot, retarget section, corpus, stages
-  std::string metrics_stage;                // id of its (last) retarget_metrics stage
+  std::shared_ptr<const OpenedJob> opened;           // its robot, retarget section, corpus, stages
+  std::string metrics_stage;                         // id of its (last) retarget_metrics stage
   std::shared_ptr<const retarget::KeypointMap> map;  // the job's retarget: keypoint map
   fs::path run_dir;
 };

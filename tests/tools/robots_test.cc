@@ -153,14 +153,13 @@ TEST(RobotsTest, ARobotThatOnlyThisTestKnows) {
   // A short job on it: every retargeting stage, both filters, the metrics.
   const fs::path corpus = testing::DemoCorpus(2, 6.0, 5);
   const fs::path job = dir / "job.yaml";
-  WriteTextFile(job, "name: test_humanoid\ncorpus: {format: beat2, path: " + corpus.string() +
-                         "}\nrobot: robot/robot.yaml\nstages:\n"
-                         "  - stage: load\n  - stage: human_fk\n"
-                         "  - stage: ik_init\n    params: {keypoint_map: robot/map.yaml}\n"
-                         "  - stage: ikeer_refine\n    params: {keypoint_map: robot/map.yaml}\n"
-                         "  - stage: robot_attributes\n    params: {keypoint_map: robot/map.yaml}\n"
-                         "  - stage: retarget_metrics\n    params: {keypoint_map: robot/map.yaml}\n"
-                         "output: {dir: out, gmr_export: true}\n");
+  WriteTextFile(job,
+                "name: test_humanoid\ncorpus: {format: beat2, path: " + corpus.string() +
+                    "}\nrobot: robot/robot.yaml\nretarget: {keypoint_map: robot/map.yaml}\n"
+                    "stages:\n  - stage: load\n  - stage: human_fk\n"
+                    "  - stage: retarget_targets\n  - stage: ik_init\n  - stage: ikeer_refine\n"
+                    "  - stage: robot_attributes\n  - stage: retarget_metrics\n"
+                    "output: {dir: out, gmr_export: true}\n");
   const testing::CommandResult run = RunIkeer("run " + job.string() + " --threads 2");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<std::string> rows = ReadLines(dir / "out/manifest.jsonl");
