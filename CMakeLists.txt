@@ -32,6 +32,9 @@ pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 for content, config and shard hashes
 
+# Sanitizer / fuzz builds and the Eigen-vs-Ceres configuration check.
+include(cmake/Hardening.cmake)
+
 # One interface target carries the warning flags every first-party target uses.
 add_library(ikeer_warnings INTERFACE)
 target_compile_options(ikeer_warnings INTERFACE -Wall -Wextra -Wno-unknown-pragmas)

@@ -10,6 +10,7 @@
 #include "curation/exports/sample_exports.h"
 #include "curation/stage_graph.h"
 #include "io/hash.h"
+#include "io/yaml_limits.h"
 
 namespace ikeer::curation {
 namespace fs = std::filesystem;
@@ -239,9 +240,18 @@ YAML::Node LoadYaml(const std::string& file, const std::vector<std::string>& ove
     d->Add(root, "", "a job file must be a YAML mapping");
     d->ThrowIfAny();
   }
+  // Before any walk of the tree (overrides included: a --set value is YAML too).
+  if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
+    d->Add(0, "", problem);
+    d->ThrowIfAny();
+  }
   for (const std::string& raw : overrides) {
     Override o = ParseOverride(raw, d);
     if (!o.path.empty()) ApplyOverride(root, o, d);
+  }
+  if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
+    d->Add(0, "--set", "with the overrides applied, the job " + problem);
+    d->ThrowIfAny();
   }
   return root;
 }

@@ -13,6 +13,13 @@
 #include "io/error.h"
 
 namespace ikeer::curation {
+
+const char kLedgerRecoveryHint[] =
+    "; the ledger is the record of what this task committed and ikeer does not rebuild it "
+    "silently. To recover: restore the file from a backup and run again, or run again with "
+    "--restart to redo this task from scratch (its shards in OUT/shards are discarded and "
+    "rewritten; the result is byte-identical)";
+
 namespace {
 
 // Wall clock for humans, computed by SQLite so every timestamp has the same format.
@@ -60,6 +67,13 @@ constexpr const char* kRowColumns =
     case SQLITE_NOTADB:
     case SQLITE_CORRUPT:
       message += "; the file is not an intact SQLite database (corrupt or not a ledger)";
+      message += kLedgerRecoveryHint;
+      break;
+    case SQLITE_FULL:
+      message += "; No space left on device (free space and run again: the run resumes)";
+      break;
+    case SQLITE_READONLY:
+      message += "; the output folder is not writable";
       break;
     default:
       break;
@@ -265,6 +279,17 @@ void Ledger::OpenDatabase() {
       throw Error("ledger " + path + ": cannot lock " + lock_path + ": " + std::strerror(saved));
     }
   }
+  if (options_.expect_existing) {
+    std::error_code ec;
+    const bool exists = std::filesystem::is_regular_file(path_, ec);
+    const auto size = exists ? std::filesystem::file_size(path_, ec) : 0;
+    if (!exists || size == 0) {
+      throw Error("ledger " + path + ": " +
+                  (exists ? "is empty (0 bytes: truncated?)" : "is missing") +
+                  ", but this task already has committed outputs (shards or listings)" +
+                  kLedgerRecoveryHint);
+    }
+  }
   const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK) ThrowSqlite(db_, rc, path, "cannot open");
   sqlite3_extended_result_codes(db_, 1);
@@ -288,7 +313,9 @@ void Ledger::OpenDatabase() {
     const std::string line = check.Text(0);
     if (line != "ok") problems += (problems.empty() ? "" : "; ") + line;
   }
-  if (!problems.empty()) throw Error("ledger " + path + ": corrupt database: " + problems);
+  if (!problems.empty()) {
+    throw Error("ledger " + path + ": corrupt database: " + problems + kLedgerRecoveryHint);
+  }
 }
 
 void Ledger::CheckOrCreateSchema() {
@@ -307,6 +334,11 @@ void Ledger::CheckOrCreateSchema() {
                   ": is a SQLite database of another application, not an ikeer ledger");
     }
     if (options_.read_only) throw Error("ledger " + path + ": empty file, not a ledger");
+    if (options_.expect_existing) {
+      throw Error("ledger " + path +
+                  ": holds no ledger tables, but this task already has committed outputs" +
+                  kLedgerRecoveryHint);
+    }
     Transaction txn(db_, path, "creating the schema");
     Exec(kCreateSchema, "creating the schema");
     Exec(("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str(),

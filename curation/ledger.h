@@ -105,7 +105,15 @@ struct LedgerOptions {
   bool read_only = false;
   // How long a statement waits for a SQLite lock held by another connection before the Error.
   int busy_timeout_ms = 5000;
+  // The task already has committed outputs (RunLayout::HasCommittedOutputs), so the ledger must
+  // exist and hold its schema: a missing, empty or schema-less file is refused with an Error
+  // saying how to recover instead of being created afresh — a new ledger would call every
+  // sequence pending, delete the committed shards as orphans and redo the task in silence.
+  bool expect_existing = false;
 };
+
+// What a damaged or missing ledger's Error tells the user to do (appended to those messages).
+extern const char kLedgerRecoveryHint[];
 
 class Ledger {
  public:
@@ -115,8 +123,10 @@ class Ledger {
   static constexpr int32_t kApplicationId = 0x494b4c47;
 
   // Opens `path`, creating the file and schema when absent (read-write). Throws Error naming
-  // the path when the file is not a database or is corrupt, is another application's database,
-  // has a different schema version, or is locked by another run.
+  // the path when the file is not a database or is corrupt (truncated, overwritten: SQLite's
+  // quick_check runs at every open), is another application's database, has a different schema
+  // version, or is locked by another run; damage is never repaired or rebuilt silently, and the
+  // message says how to recover (kLedgerRecoveryHint).
   explicit Ledger(std::filesystem::path path, LedgerOptions options = {});
   ~Ledger();
   Ledger(const Ledger&) = delete;

@@ -3,7 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <system_error>
 
 #include "io/error.h"
 
@@ -25,27 +28,76 @@ std::filesystem::path RunLayout::log(int task) const {
   return logs_dir() / (TaskName(task) + ".log");
 }
 
+bool RunLayout::HasCommittedOutputs(int task) const {
+  std::error_code ec;
+  if (std::filesystem::exists(task_dir(task), ec)) return true;
+  char tag[16];
+  std::snprintf(tag, sizeof(tag), "-%03d-", task);
+  std::filesystem::directory_iterator it(shards_dir(), ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    // Finished shards only ("{split}-{task}-{shard}.tar"); temporaries start with a dot.
+    if (name.size() > 4 && name[0] != '.' && name.find(tag) != std::string::npos &&
+        name.compare(name.size() - 4, 4, ".tar") == 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void PrepareOutputDir(const std::filesystem::path& root) {
+  std::error_code ec;
+  std::filesystem::create_directories(root, ec);
+  if (ec) throw Error(root.string() + ": cannot create the output folder: " + ec.message());
+  if (!std::filesystem::is_directory(root, ec)) {
+    throw Error(root.string() + ": exists and is not a folder");
+  }
+  // access(W_OK) is not enough (root passes it on a read-only mount; ACLs): create a file.
+  const std::filesystem::path probe = root / (".ikeer-write-test-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw Error(root.string() + ": cannot write in the output folder: " + std::strerror(errno));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  Check(!ec, path.parent_path().string() + ": cannot create the folder: " + ec.message());
   const std::filesystem::path tmp =
       path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  Check(fd >= 0, tmp.string() + ": cannot create");
+  Check(fd >= 0,
+        path.string() + ": cannot create " + tmp.filename().string() + ": " + std::strerror(errno));
+  // Any failure below: the temporary goes, the message says why (ENOSPC, EDQUOT, EIO, ...).
+  auto fail = [&](const char* what, int err) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw Error(path.string() + ": " + what + ": " + std::strerror(err));
+  };
   size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
     if (n < 0) {
-      ::close(fd);
-      throw Error(tmp.string() + ": write failed");
+      if (errno == EINTR) continue;
+      fail("write failed", errno);
     }
     done += static_cast<size_t>(n);
   }
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  Check(synced, tmp.string() + ": fsync failed");
-  std::error_code ec;
+  if (::fsync(fd) != 0) fail("fsync failed", errno);
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw Error(path.string() + ": close failed: " + std::strerror(err));
+  }
   std::filesystem::rename(tmp, path, ec);
-  Check(!ec, path.string() + ": cannot rename into place: " + ec.message());
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(path.string() + ": cannot rename into place: " + ec.message());
+  }
 }
 
 }  // namespace ikeer::curation

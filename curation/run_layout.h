@@ -33,11 +33,23 @@ struct RunLayout {
     return root / (split + ".index.json");
   }
   std::filesystem::path gmr_dir() const { return root / "gmr"; }
+
+  // True when task `task` has left committed work here: a finished shard of the task in
+  // shards/ or its listings folder. A run that finds such outputs but no intact ledger must not
+  // start the task over silently (see Ledger's LedgerOptions::expect_existing).
+  bool HasCommittedOutputs(int task) const;
 };
+
+// Creates the output folder (with its parents) and checks that this process can create files
+// in it. Throws Error naming the folder and the system's reason ("Permission denied",
+// "Read-only file system", "Not a directory", "No space left on device"); the runner reports it
+// as a configuration error of output.dir / --out, before any work.
+void PrepareOutputDir(const std::filesystem::path& root);
 
 std::string TaskName(int task);  // "task-007"
 
-// Writes `text` to `path` atomically (temporary file in the same folder, fsync, rename).
+// Writes `text` to `path` atomically (temporary file in the same folder, fsync, rename). On
+// failure the temporary is removed and the Error names the file and the system's reason.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace ikeer::curation

@@ -328,7 +328,11 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   }
 
   // ---- run.json, ledger, leftovers of a killed run ---------------------------------------
-  fs::create_directories(layout.root);
+  try {
+    PrepareOutputDir(layout.root);
+  } catch (const Error& e) {
+    throw ConfigError({{job.file, 0, options.out_dir.empty() ? "output.dir" : "--out", e.what()}});
+  }
   const std::string config_hash = job.Hash();
   json run_info = {{"ikeer_version", IKEER_VERSION},
                    {"config_hash", config_hash},
@@ -341,7 +345,9 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   CheckOrWriteRunJson(layout, run_info, options.restart);
 
   fs::create_directories(layout.ledger_dir());
-  Ledger ledger(layout.ledger(task));
+  LedgerOptions ledger_options;
+  ledger_options.expect_existing = layout.HasCommittedOutputs(task);
+  Ledger ledger(layout.ledger(task), ledger_options);
   if (auto h = ledger.GetMeta("config_hash"); h && *h != config_hash) {
     throw ConfigError({{layout.ledger(task).string(), 0, "",
                         "ledger belongs to another config (hash " + *h + "); use --restart"}});

@@ -108,17 +108,23 @@ Audio DecodeAudio(std::string_view bytes, const std::string& source, int target_
   Check(info.channels > 0, source + ": audio has no channels");
   Check(info.samplerate > 0, source + ": audio has an invalid sample rate");
 
-  // Read in blocks until the end rather than trusting `info.frames` (it is only a header claim).
+  // Read in blocks until the end rather than trusting `info.frames`: it is only a header claim
+  // (a FLAC STREAMINFO may claim 2^36 frames, a WAV data chunk 4 GiB, in a file of a few kB).
+  // Memory therefore follows what the file actually decodes to, never what it claims: the
+  // block holds 64 Ki samples whatever the channel count (up to libsndfile's 1024), and the
+  // up-front reservation is capped by the encoded size (one frame per input byte covers every
+  // PCM and float layout; compressed files grow the vector as they decode).
   const int channels = info.channels;
-  constexpr sf_count_t kBlockFrames = 1 << 16;
-  std::vector<float> block(static_cast<size_t>(kBlockFrames * channels));
+  const sf_count_t block_frames = std::max<sf_count_t>(1, (sf_count_t{1} << 16) / channels);
+  std::vector<float> block(static_cast<size_t>(block_frames * channels));
   Audio audio;
   audio.sample_rate = info.samplerate;
-  if (info.frames > 0 && info.frames < (sf_count_t{1} << 34)) {
-    audio.samples.reserve(static_cast<size_t>(info.frames));
+  if (info.frames > 0) {
+    audio.samples.reserve(static_cast<size_t>(
+        std::min<sf_count_t>(info.frames, static_cast<sf_count_t>(bytes.size()))));
   }
   for (;;) {
-    sf_count_t got = sf_readf_float(handle.get(), block.data(), kBlockFrames);
+    sf_count_t got = sf_readf_float(handle.get(), block.data(), block_frames);
     if (got <= 0) break;
     for (sf_count_t i = 0; i < got; ++i) {
       const float* frame = &block[static_cast<size_t>(i * channels)];

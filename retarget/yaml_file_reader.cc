@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "io/yaml_limits.h"
 
 namespace ikeer::retarget {
 
@@ -11,13 +12,18 @@ void YamlFileReader::Fail(const std::string& key, const std::string& problem) co
 }
 
 YAML::Node YamlFileReader::Load() const {
+  YAML::Node root;
   try {
-    return YAML::LoadFile(path_.string());
+    root = YAML::LoadFile(path_.string());
   } catch (const YAML::BadFile&) {
     throw Error(what_ + " " + path_.string() + ": cannot open the file");
   } catch (const YAML::Exception& e) {
     throw Error(what_ + " " + path_.string() + ": not valid YAML: " + e.what());
   }
+  if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
+    throw Error(what_ + " " + path_.string() + ": " + problem);
+  }
+  return root;
 }
 
 void YamlFileReader::CheckKeys(const YAML::Node& map, const std::string& where,

@@ -57,6 +57,9 @@ foreach(src ${test_srcs})
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# Fuzz targets and the replay of their corpora and regression inputs (tests/fuzz/README.md).
+add_subdirectory(fuzz)
+
 # Style: every first-party C++ file is clang-formatted (.clang-format, Google base).
 find_program(IKEER_CLANG_FORMAT clang-format)
 if(IKEER_CLANG_FORMAT)

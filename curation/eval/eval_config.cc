@@ -9,6 +9,7 @@
 
 #include "curation/core/diagnostics.h"
 #include "curation/core/params.h"
+#include "io/yaml_limits.h"
 
 namespace ikeer::curation {
 namespace fs = std::filesystem;
@@ -130,6 +131,10 @@ EvalConfig LoadEvalConfig(const std::string& file) {
     root = YAML::LoadFile(config.file);
   } catch (const YAML::Exception& e) {
     d.Add(e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+    d.ThrowIfAny();
+  }
+  if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
+    d.Add(0, "", problem);
     d.ThrowIfAny();
   }
   if (!root.IsMap()) {

@@ -1,0 +1,50 @@
+# Fuzz targets (one per tests/fuzz/<name>_fuzz.cc; see README.md here).
+#
+# Every build makes `ikeer_fuzz_<name>_replay`: the target with a plain main() that runs it once
+# on each seed of corpus/<name>/ and each saved finding of regressions/<name>/ — a ctest
+# (fuzz_<name>_replay), so every crash the fuzzers found stays fixed, with or without clang.
+# With IKEER_FUZZ (clang; tools/fuzz and tools/test --sanitize configure it) each target is also
+# linked with libFuzzer as `ikeer_fuzz_<name>`.
+add_library(ikeer_fuzz_util STATIC fuzz_util.cc)
+target_include_directories(ikeer_fuzz_util PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ikeer_fuzz_util PUBLIC ikeer_io PRIVATE ikeer_warnings)
+target_compile_definitions(ikeer_fuzz_util PRIVATE IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Each target links only the libraries its parser lives in (so the format targets build and
+# link in seconds, without the solver stack). The capsule reader is one file of the stages
+# library, compiled into the robot target directly for that reason.
+set(libs_npy ikeer_io)
+set(libs_npz ikeer_io)
+set(libs_audio ikeer_io)
+set(libs_keypoint_map ikeer_retarget ikeer_io)
+set(libs_robot ikeer_retarget ikeer_io)
+set(srcs_robot ${PROJECT_SOURCE_DIR}/filters/collision_model.cc)
+set(libs_job_config ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
+
+file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
+foreach(src ${fuzz_srcs})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX REPLACE "_fuzz$" "" name ${stem})
+  if(NOT DEFINED libs_${name})  # a new target: give it its libraries above
+    set(libs_${name} ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
+  endif()
+  set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  set(regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+
+  add_executable(ikeer_fuzz_${name}_replay ${src} ${srcs_${name}} replay_main.cc)
+  target_link_libraries(ikeer_fuzz_${name}_replay PRIVATE ikeer_fuzz_util ${libs_${name}}
+                        ikeer_warnings)
+  set(inputs ${corpus})
+  if(EXISTS ${regressions})
+    list(APPEND inputs ${regressions})
+  endif()
+  add_test(NAME fuzz_${name}_replay COMMAND ikeer_fuzz_${name}_replay ${inputs})
+  set_tests_properties(fuzz_${name}_replay PROPERTIES TIMEOUT 600)
+
+  if(IKEER_FUZZ)
+    add_executable(ikeer_fuzz_${name} ${src} ${srcs_${name}})
+    target_link_libraries(ikeer_fuzz_${name} PRIVATE ikeer_fuzz_util ${libs_${name}}
+                          ikeer_warnings)
+    target_link_options(ikeer_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  endif()
+endforeach()

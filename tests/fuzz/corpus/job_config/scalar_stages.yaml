@@ -1,0 +1,3 @@
+corpus: {path: x}
+stages: [load, human_fk]
+run: {threads: 1}
