@@ -52,7 +52,10 @@ target_link_libraries(ikeer_third_party INTERFACE
   Threads::Threads OpenSSL::Crypto ${CMAKE_DL_LIBS})
 target_include_directories(ikeer_third_party SYSTEM INTERFACE
   ${urdfdom_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(ikeer_third_party INTERFACE ${urdfdom_LIBRARIES} ${OCTOMAP_LIBRARIES})
+# TinyXML (urdfdom's own XML parser) for the URDF joint-graph check (retarget/urdf_joint_graph.h).
+find_library(IKEER_TINYXML tinyxml REQUIRED)
+target_link_libraries(ikeer_third_party INTERFACE ${urdfdom_LIBRARIES} ${OCTOMAP_LIBRARIES}
+                      ${IKEER_TINYXML})
 target_compile_definitions(ikeer_third_party INTERFACE IKEER_VERSION="${PROJECT_VERSION}")
 
 # ikeer_add_module(NAME DIRS <dirs...> [EXCLUDE <dirs...>] [DEPS <targets...>]): a static

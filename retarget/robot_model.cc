@@ -14,6 +14,7 @@
 #include <unordered_set>
 
 #include "io/error.h"
+#include "retarget/urdf_joint_graph.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -345,6 +346,7 @@ RobotModel RobotModel::FromUrdfFile(const std::string& path, const RobotModelOpt
 
 RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const std::string& source_name,
                                       const RobotModelOptions& options) {
+  CheckUrdfJointGraph(urdf_xml, source_name);  // before urdfdom, which leaks on loops
   urdf::ModelInterfaceSharedPtr urdf;
   std::string parser_messages;
   {

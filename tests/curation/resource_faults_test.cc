@@ -13,6 +13,8 @@
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -77,8 +79,10 @@ std::map<std::string, std::vector<std::string>> KeptByShard(const fs::path& out)
 }
 
 // Everything the ledger says is committed is on disk, complete and byte-identical to the
-// reference; nothing half-written is left in shards/.
-void ExpectCommittedIntact(const fs::path& out) {
+// reference; nothing half-written is left in shards/ — except, when the folder itself became
+// unwritable, a temporary the run could no longer delete (a dot-file no reader takes for a
+// shard; the next run removes it).
+void ExpectCommittedIntact(const fs::path& out, bool folder_unwritable = false) {
   const auto kept = KeptByShard(out);
   const SampleSet on_disk = ReadAllSamples(out);
   size_t committed = 0;
@@ -92,7 +96,10 @@ void ExpectCommittedIntact(const fs::path& out) {
     ASSERT_NE(it, Ref().samples.end()) << key << " is not a sample of the reference run";
     EXPECT_EQ(members, it->second) << key << " differs from the reference run's sample";
   }
-  EXPECT_THAT(NonShardFiles(out), ::testing::IsEmpty());
+  for (const std::string& name : NonShardFiles(out)) {
+    EXPECT_TRUE(folder_unwritable && name[0] == '.' && name.find(".tmp-") != std::string::npos)
+        << "left in shards/: " << name;
+  }
   EXPECT_GE(on_disk.size(), committed);
 }
 
@@ -210,7 +217,7 @@ TEST(ResourceFaults, OutputFolderTurnsReadOnlyMidRunStopsClearlyAndLosesNothingC
   EXPECT_THAT(output, HasSubstr("Permission denied")) << output;
   EXPECT_THAT(output, HasSubstr(out.string())) << "the message names the file\n" << output;
   EXPECT_THAT(output, Not(HasSubstr("unexpected error"))) << output;
-  ASSERT_NO_FATAL_FAILURE(ExpectCommittedIntact(out));
+  ASSERT_NO_FATAL_FAILURE(ExpectCommittedIntact(out, /*folder_unwritable=*/true));
 
   RunCommand("find " + out.string() + " -type d -exec chmod u+w {} +");
   ExpectResumesToReference(out, AsNobody());
@@ -274,10 +281,12 @@ TEST_P(DamagedLedger, IsRefusedWithHowToRecoverAndNeverRebuiltSilently) {
   } else if (damage == "deleted") {
     fs::remove(ledger);
   } else if (damage == "overwritten_page") {
-    // Garbage over the second page (the first table's b-tree root).
+    // Garbage over every page after the first (SQLite's default page is 4096 bytes): the
+    // tables' b-trees. (Garbage confined to a page's free space would be no damage at all.)
+    ASSERT_GT(size, 4096u);
     std::fstream f(ledger, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(4096 + 16);
-    const std::string junk(512, '\x5a');
+    f.seekp(4096);
+    const std::string junk(size - 4096, '\x5a');
     f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
   } else if (damage == "overwritten_header") {
     std::fstream f(ledger, std::ios::in | std::ios::out | std::ios::binary);
