@@ -14,7 +14,6 @@
 #include "curation/stages/builtin_stages.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
-#include "retarget/stages/losses/builtin_losses.h"
 
 namespace ikeer::testing {
 namespace {
@@ -41,11 +40,10 @@ std::string Bomb(const std::string& indent = "") {
 CappedResult LoadJob(const fs::path& job, const std::vector<std::string>& overrides = {}) {
   return RunUnderMemoryCap(
       [&] {
-        curation::StageRegistry registry;
-        curation::RegisterBuiltinStages(&registry);
-        retarget::LossRegistry losses;
-        retarget::RegisterBuiltinLosses(&losses);
-        (void)curation::LoadJobConfig(job.string(), overrides, registry, &losses).Hash();
+        const curation::JobRegistries registries = curation::BuiltinRegistries();
+        (void)curation::LoadJobConfig(job.string(), overrides, registries.stages,
+                                      registries.extensions.get())
+            .Hash();
         return std::string("loaded");
       },
       kCap, kTimeoutS);

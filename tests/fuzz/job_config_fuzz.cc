@@ -10,20 +10,11 @@
 #include "curation/job_config.h"
 #include "curation/stages/builtin_stages.h"
 #include "fuzz_util.h"
-#include "retarget/stages/losses/builtin_losses.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace ikeer;
-  static const curation::StageRegistry* registry = [] {
-    auto* r = new curation::StageRegistry;
-    curation::RegisterBuiltinStages(r);
-    return r;
-  }();
-  static const retarget::LossRegistry* losses = [] {
-    auto* l = new retarget::LossRegistry;
-    retarget::RegisterBuiltinLosses(l);
-    return l;
-  }();
+  static const curation::JobRegistries* registries =
+      new curation::JobRegistries(curation::BuiltinRegistries());
   const std::vector<std::string_view> parts =
       fuzz::SplitSections(std::string_view(reinterpret_cast<const char*>(data), size), "#--set");
   std::vector<std::string> overrides;
@@ -40,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string job = fuzz::WriteScratch("job.yaml", parts[0]).string();
   IKEER_FUZZ_EXPECT_ERROR({
     (void)curation::ReadPluginList(job, overrides);
-    const curation::JobConfig config = curation::LoadJobConfig(job, overrides, *registry, losses);
+    const curation::JobConfig config =
+        curation::LoadJobConfig(job, overrides, registries->stages, registries->extensions.get());
     (void)config.Hash();
   });
   return 0;

@@ -7,10 +7,13 @@ corpus:
   format: beat2
   path: ../demo_out/corpus
 robot: robots/unitree_g1_29dof/robot.yaml
+# How the human maps onto the robot, for every stage (keypoint map; human foot-contact rule).
+retarget: {keypoint_map: keypoint_maps/g1_smplx.yaml}
 stages:
   - stage: load
   - stage: human_plausibility
   - stage: human_fk
+  - stage: retarget_targets
   - stage: ik_init
   - stage: ikeer_refine
   - stage: robot_attributes

@@ -10,8 +10,9 @@ robot: ../robots/unitree_g1_29dof/robot.yaml
 stages:
   - stage: load
   - stage: human_fk
+  - stage: retarget_targets
   - stage: ikeer_refine
-    needs: [human_fk]
+    needs: [retarget_targets]
     params:
       init: neutral
       losses:

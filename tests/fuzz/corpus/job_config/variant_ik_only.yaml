@@ -9,6 +9,7 @@ robot: ../robots/unitree_g1_29dof/robot.yaml
 stages:
   - stage: load
   - stage: human_fk
+  - stage: retarget_targets
   - stage: ik_init
   - stage: retarget_metrics
 output:
