@@ -95,7 +95,7 @@ CollisionModel CollisionModel::Load(const std::filesystem::path& path,
   }
   std::set<std::string> links_with_capsules;
   for (const auto& entry : capsules) {
-    const std::string link = entry.first.as<std::string>();
+    const std::string link = reader.Key(entry.first, "capsules");
     const std::string key = "capsules." + link;
     if (!model.HasFrame(link)) {
       reader.Fail(key, "link '" + link + "' is not in URDF " + model.source());

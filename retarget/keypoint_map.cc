@@ -78,7 +78,7 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
   if (const YAML::Node pose = root["calibration_pose"]) {
     if (!pose.IsMap()) reader.Fail("calibration_pose", "must be a mapping of joint -> angle");
     for (const auto& entry : pose) {
-      const std::string joint = entry.first.as<std::string>();
+      const std::string joint = reader.Key(entry.first, "calibration_pose");
       const std::string key = "calibration_pose." + joint;
       if (!model.HasJoint(joint)) {
         reader.Fail(key, "joint '" + joint + "' is not a movable joint of robot '" + robot.name +
@@ -97,7 +97,7 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
     if (!chains.IsMap()) reader.Fail("chains", "must be a mapping of chain -> auto | scale");
     for (const auto& entry : chains) {
       KeypointChain c;
-      c.name = entry.first.as<std::string>();
+      c.name = reader.Key(entry.first, "chains");
       if (c.name == "rigid") reader.Fail("chains.rigid", "`rigid` is reserved (not a chain)");
       c.scale = reader.Scale(entry.second, "chains." + c.name);
       chain_ids[c.name] = static_cast<int>(map.chains_.size());
@@ -120,7 +120,7 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
   std::vector<bool> chain_used(map.chains_.size(), false);
   for (const auto& entry : keypoints) {
     Keypoint kp;
-    kp.name = entry.first.as<std::string>();
+    kp.name = reader.Key(entry.first, "keypoints");
     const std::string key = "keypoints." + kp.name;
     if (keypoint_ids.count(kp.name) != 0) reader.Fail(key, "declared twice");
     const YAML::Node node = entry.second;

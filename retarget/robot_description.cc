@@ -53,7 +53,7 @@ RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml) {
   if (const YAML::Node points = root["points"]) {
     if (!points.IsMap()) reader.Fail("points", "must be a mapping of point name -> {link, p}");
     for (const auto& entry : points) {
-      const std::string name = entry.first.as<std::string>();
+      const std::string name = reader.Key(entry.first, "points");
       const std::string key = "points." + name;
       reader.CheckKeys(entry.second, key, {"link", "p"});
       NamedPoint p;
@@ -79,7 +79,7 @@ RobotDescription LoadRobotDescription(const std::filesystem::path& robot_yaml) {
     if (!feet.IsMap()) reader.Fail("feet", "must be a mapping of foot name -> {link, ...}");
     for (const auto& entry : feet) {
       FootDescription foot;
-      foot.name = entry.first.as<std::string>();
+      foot.name = reader.Key(entry.first, "feet");
       const std::string key = "feet." + foot.name;
       reader.CheckKeys(entry.second, key, {"link", "toe", "heel", "contact_points"});
       foot.link = reader.String(reader.Require(entry.second, key, "link"), key + ".link");

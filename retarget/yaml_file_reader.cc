@@ -30,7 +30,7 @@ void YamlFileReader::CheckKeys(const YAML::Node& map, const std::string& where,
                                const std::set<std::string>& allowed) const {
   if (!map.IsMap()) Fail(where, "must be a mapping");
   for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string key = Key(entry.first, where);
     if (allowed.count(key) == 0) {
       std::string list;
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -44,6 +44,11 @@ YAML::Node YamlFileReader::Require(const YAML::Node& map, const std::string& whe
   const YAML::Node node = map[key];
   if (!node) Fail(where.empty() ? key : where + "." + key, "missing");
   return node;
+}
+
+std::string YamlFileReader::Key(const YAML::Node& key, const std::string& where) const {
+  if (!key.IsScalar()) Fail(where.empty() ? "(top level)" : where, "keys must be plain names");
+  return key.Scalar();
 }
 
 std::string YamlFileReader::String(const YAML::Node& node, const std::string& key) const {

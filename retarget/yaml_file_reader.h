@@ -27,6 +27,9 @@ class YamlFileReader {
   void CheckKeys(const YAML::Node& map, const std::string& where,
                  const std::set<std::string>& allowed) const;
   YAML::Node Require(const YAML::Node& map, const std::string& where, const std::string& key) const;
+  // A mapping key: a plain (scalar) name; `where` is the mapping's key path. (A complex key,
+  // `? [a, b]: x`, would otherwise escape as yaml-cpp's "bad conversion".)
+  std::string Key(const YAML::Node& key, const std::string& where) const;
   std::string String(const YAML::Node& node, const std::string& key) const;  // non-empty
   double Number(const YAML::Node& node, const std::string& key) const;       // finite
   Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& key) const;
