@@ -18,6 +18,18 @@ stages:
   - stage: retarget_targets
   - stage: ik_init
   - stage: ikeer_refine
+    # The default objective (ikeer stages lists it) plus self_collision, which needs the robot's
+    # collision capsules (robot.yaml `collision`).
+    params:
+      losses:
+        - {loss: keypoints, weight: 1}
+        - {loss: energy_envelope, weight: 0.01}
+        - {loss: joint_limits, weight: 100}
+        - {loss: joint_velocity, weight: 1}
+        - {loss: foot_contact, weight: 100}
+        - {loss: skating, weight: 1}
+        - {loss: smoothness, weight: 1e-4}
+        - {loss: self_collision, weight: 1000}
   - stage: robot_attributes
   - stage: retarget_metrics
 # A local defect (a second of floating, a glitch) costs only the frames around it: the clean

@@ -21,6 +21,7 @@ stages:
         - {loss: foot_contact, weight: 100}
         - {loss: skating, weight: 1}
         - {loss: smoothness, weight: 1e-4}
+        - {loss: self_collision, weight: 1000}
   - stage: retarget_metrics
 output:
   dir: ../../demo_out/ikeer
