@@ -292,13 +292,10 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
   for (const double c : contacts.ToDoubles("contacts")) s.contacts.push_back(c != 0 ? 1 : 0);
 
   // FK of every frame: the drawn links' poses, the upper-body links (E_m), the soles.
-  std::vector<int> upper;
-  for (const retarget::UpperBodyLink& u : retarget::kUpperBodyLinks) {
-    upper.push_back(model.FrameIndex(u.link));
-  }
   const size_t L = view_robot.frames.size();
+  const size_t E = view_robot.energy_points.empty() ? L : view_robot.energy_points.size();
   s.poses.resize(static_cast<size_t>(T) * L * 7);
-  Eigen::MatrixXd upper_W(T, 3 * static_cast<Eigen::Index>(upper.size()));
+  Eigen::MatrixXd upper_W(T, 3 * static_cast<Eigen::Index>(E));
   ViewSeries proximity{
       "limit_proximity", "joint-limit proximity (1 = at a limit)", "", "limits", {}, {}};
   std::vector<ViewSeries> feet;
@@ -330,9 +327,13 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
       o[5] = static_cast<float>(quat_WF.z());
       o[6] = static_cast<float>(quat_WF.w());
     }
-    for (size_t i = 0; i < upper.size(); ++i) {
-      upper_W.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) =
-          retarget::FramePose(model, data, upper[i]).p.transpose();
+    for (size_t i = 0; i < E; ++i) {
+      const Eigen::Vector3d p_WE =
+          view_robot.energy_points.empty()
+              ? retarget::FramePose(model, data, view_robot.frames[i]).p
+              : Eigen::Vector3d(data.X_WB[view_robot.energy_points[i].first] *
+                                view_robot.energy_points[i].second);
+      upper_W.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) = p_WE.transpose();
     }
     // Proximity: the joint nearest its limit, as |q − mid| / half-range (0 mid, 1 at a limit).
     double worst = 0;

@@ -40,6 +40,9 @@ struct ViewRobot {
   std::vector<Part> parts;
   std::vector<TriangleMesh> meshes;
   std::vector<std::string> mesh_files;  // file name per mesh
+  // The points whose speeds make the motion energy E_m (the keypoint map's `energy` set, as
+  // (body, p_BP)); empty: every drawn link's origin (a view without the job's map).
+  std::vector<std::pair<int, Eigen::Vector3d>> energy_points;
   // Links whose origins the page marks with colour-coded spheres on request (tests, checks):
   // indices into links.
   int marker_pelvis = -1, marker_left_hand = -1, marker_right_hand = -1;

@@ -50,7 +50,7 @@ class RetargetMetricsStage : public curation::Stage {
     }
     if (!robot_->collision_path.empty()) {
       collision_ = std::make_unique<filters::CollisionModel>(
-          filters::CollisionModel::Load(robot_->collision_path, model));
+          filters::CollisionModel::Load(robot_->collision_path, robot_->model));
     }
   }
 

@@ -1,5 +1,7 @@
 #include "tools/ikeer/view_builder.h"
 
+#include "retarget/metrics/metric_point_sets.h"
+
 #include <iostream>
 #include <map>
 #include <memory>
@@ -230,6 +232,14 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
     }
     view.robot =
         curation::view::RobotFromCapsules(model, capsules, collision->path().filename().string());
+  }
+
+  // E_m from the points the metrics and the energy-envelope loss use (the map's energy set).
+  {
+    const retarget::KeypointMap& map = job->job.resources.retarget->map;
+    for (const int k : retarget::LoadMetricPointSets(map, robot).energy) {
+      view.robot.energy_points.emplace_back(map.keypoint(k).body, map.keypoint(k).p_BP);
+    }
   }
 
   const auto listed = curation::view::ManifestSamples(inputs.manifest);
