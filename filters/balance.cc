@@ -8,6 +8,7 @@
 
 #include "io/error.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/trajectory_kinematics.h"
 
 namespace ikeer::filters {
 namespace {
@@ -106,10 +107,7 @@ CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
   out.p_WCm.resize(T, 3);
   retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
-    const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
-    const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
-    const Eigen::VectorXd q = traj.q.row(t).transpose();
-    retarget::ForwardKinematics(model, p_WR, R_WR, q, &data);
+    retarget::TrajectoryFrameKinematics(model, traj, t, &data);
     for (int b = 0; b < B; ++b) {
       const size_t i = static_cast<size_t>(t) * B + b;
       p_WBcm[i] = retarget::TransformPoint(data.X_WB[b], model.body(b).p_BBcm);
@@ -199,10 +197,7 @@ BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
   out.com_outside.assign(static_cast<size_t>(T), kNaN);
   retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
-    const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
-    const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
-    const Eigen::VectorXd q = traj.q.row(t).transpose();
-    retarget::ForwardKinematics(model, p_WR, R_WR, q, &data);
+    retarget::TrajectoryFrameKinematics(model, traj, t, &data);
     std::vector<Eigen::Vector2d> support;
     for (const retarget::FootDescription& foot : robot.feet) {
       std::vector<int> sole = foot.contact_points;

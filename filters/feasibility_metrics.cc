@@ -8,6 +8,7 @@
 #include "filters/balance.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/trajectory_kinematics.h"
 
 namespace ikeer::filters {
 
@@ -34,10 +35,7 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot, const Collis
   Eigen::MatrixXd toes(T, 3 * F), sole_z(T, F);
   retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
-    const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
-    const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
-    const Eigen::VectorXd q = traj.q.row(t).transpose();
-    retarget::ForwardKinematics(model, p_WR, R_WR, q, &data);
+    retarget::TrajectoryFrameKinematics(model, traj, t, &data);
     for (int f = 0; f < F; ++f) {
       const retarget::FootDescription& foot = robot.feet[static_cast<size_t>(f)];
       toes.block<1, 3>(t, 3 * f) = data.p_WP[foot.toe].transpose();
