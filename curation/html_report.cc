@@ -18,6 +18,7 @@
 #include "curation/run_layout.h"
 #include "curation/svg_chart.h"
 #include "curation/view/view_data.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "retarget/robot_description.h"
 
@@ -677,7 +678,7 @@ fs::path WriteHtmlReport(const fs::path& out_dir, const ReportOptions& options) 
   if (dir.empty()) dir = ".";
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error(output.string() + ": folder does not exist");
-  WriteFileAtomic(output, RenderHtmlReport(inputs, options, dir));
+  io::WriteFileAtomically(output, RenderHtmlReport(inputs, options, dir));
   return output;
 }
 

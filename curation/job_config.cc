@@ -9,6 +9,7 @@
 #include "curation/core/products.h"
 #include "curation/exports/sample_exports.h"
 #include "curation/stage_graph.h"
+#include "io/bvh_fk.h"
 #include "io/hash.h"
 #include "io/yaml_limits.h"
 
@@ -18,13 +19,28 @@ namespace fs = std::filesystem;
 const ParamDecls& CorpusDecls() {
   static const ParamDecls decls = [] {
     ParamDecls d;
-    d.String("format", "beat2", "corpus layout", {"beat2"})
-        .String("path", "", "corpus folder (a BEAT2 language folder, e.g. beat_english_v2.0.0)")
+    d.String("format", "beat2",
+             "corpus layout: beat2 (a BEAT2 language folder), amass (a tree of AMASS .npz), bvh "
+             "(a tree of .bvh)",
+             {"beat2", "amass", "bvh"})
+        .String("path", "", "corpus folder (e.g. a BEAT2 language folder beat_english_v2.0.0)")
         .StringList("splits", {}, "splits to take (train/val/test/additional); empty = all")
         .StringList("speakers", {}, "speaker ids or names to take; empty = all")
         .StringList("ids", {}, "glob patterns on sequence ids to take; empty = all")
         .StringList("exclude_ids", {}, "glob patterns on sequence ids to leave out")
-        .Int("limit", 0, 0, 1'000'000'000, "take at most this many sequences (0 = all)");
+        .Int("limit", 0, 0, 1'000'000'000, "take at most this many sequences (0 = all)")
+        .Double("fps", 0.0, 0.0, 1000.0,
+                "resample every sequence to this rate on load (slerp/lerp); 0 = keep the file's")
+        .String("skeleton_map", "",
+                "bvh: skeleton map YAML (SMPL-X joint <- source joint), relative to the job file")
+        .Double("unit_m", 0.0, 0.0, 1000.0,
+                "bvh: metres per file unit (cm 0.01, in 0.0254, CMU 0.0254/0.45); 0 = derive "
+                "from subject_height_m")
+        .Double("subject_height_m", 0.0, 0.0, 3.0,
+                "bvh: the subject's height, to derive the unit when unit_m is 0")
+        .String("up", "", "bvh: the files' up axis (+y, -z, ...; empty = +y)")
+        .String("forward", "",
+                "bvh: the files' forward axis (empty = +z for a Y-up file, -y for a Z-up one)");
     return d;
   }();
   return decls;
@@ -223,10 +239,10 @@ std::string PathValue(const YAML::Node& node, const std::string& value, const st
 }
 
 YAML::Node LoadYaml(const std::string& file, const std::vector<std::string>& overrides,
-                    Diagnostics* d) {
+                    Diagnostics* d, const std::string& what) {
   YAML::Node root;
   if (!fs::exists(file)) {
-    d->Add(0, "", "job file not found");
+    d->Add(0, "", what + " not found");
     d->ThrowIfAny();
   }
   try {
@@ -237,7 +253,7 @@ YAML::Node LoadYaml(const std::string& file, const std::vector<std::string>& ove
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) {
-    d->Add(root, "", "a job file must be a YAML mapping");
+    d->Add(root, "", "a " + what + " must be a YAML mapping");
     d->ThrowIfAny();
   }
   // Before any walk of the tree (overrides included: a --set value is YAML too).
@@ -250,7 +266,7 @@ YAML::Node LoadYaml(const std::string& file, const std::vector<std::string>& ove
     if (!o.path.empty()) ApplyOverride(root, o, d);
   }
   if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
-    d->Add(0, "--set", "with the overrides applied, the job " + problem);
+    d->Add(0, "--set", "with the overrides applied, the " + what + " " + problem);
     d->ThrowIfAny();
   }
   return root;
@@ -281,7 +297,7 @@ std::vector<std::string> ReadPluginList(const std::string& file,
                                         const std::vector<std::string>& overrides) {
   const std::string abs = fs::absolute(file).lexically_normal().string();
   Diagnostics d(abs);
-  YAML::Node root = LoadYaml(abs, overrides, &d);
+  YAML::Node root = LoadYaml(abs, overrides, &d, "job file");
   std::vector<std::string> out;
   YAML::Node plugins = root["plugins"];
   for (const std::string& p : StringListOf(plugins, "plugins", &d)) {
@@ -347,43 +363,90 @@ void CheckProducts(const std::vector<StageConfig>& ordered, const StageRegistry&
 
 }  // namespace
 
+CorpusConfig ParseCorpusConfig(const YAML::Node& root, const std::string& base_dir,
+                               Diagnostics* d) {
+  CorpusConfig c;
+  YAML::Node n = root["corpus"];
+  if (!n.IsDefined() || !n.IsMap()) {
+    d->Add(n.IsDefined() ? n : root, "corpus", "required mapping (format, path, ...)");
+  }
+  Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", d);
+  c.format = p.GetString("format");
+  c.path = PathValue(n.IsMap() ? n["path"] : YAML::Node(), p.GetString("path"), base_dir);
+  c.splits = p.GetStringList("splits");
+  c.speakers = p.GetStringList("speakers");
+  c.ids = p.GetStringList("ids");
+  c.exclude_ids = p.GetStringList("exclude_ids");
+  c.limit = p.GetInt("limit");
+  c.fps = p.GetDouble("fps");
+  c.unit_m = p.GetDouble("unit_m");
+  c.subject_height_m = p.GetDouble("subject_height_m");
+  c.up = p.GetString("up");
+  c.forward = p.GetString("forward");
+  const YAML::Node none;
+  auto node = [&](const char* key) { return n.IsMap() && n[key] ? n[key] : n.IsMap() ? n : none; };
+  if (c.format == "bvh") {
+    if (p.GetString("skeleton_map").empty()) {
+      d->Add(node("skeleton_map"), "corpus.skeleton_map",
+             "required for a bvh corpus: the skeleton map naming, for each SMPL-X joint, the "
+             "file's joint (e.g. skeleton_maps/cmu.yaml)");
+    } else {
+      c.skeleton_map = PathValue(node("skeleton_map"), p.GetString("skeleton_map"), base_dir);
+      if (!fs::exists(c.skeleton_map)) {
+        d->Add(node("skeleton_map"), "corpus.skeleton_map", "file not found: " + c.skeleton_map);
+      }
+    }
+    if (c.unit_m <= 0 && c.subject_height_m <= 0) {
+      d->Add(node("unit_m"), "corpus.unit_m",
+             "a bvh corpus needs unit_m (metres per file unit) or subject_height_m");
+    }
+    try {
+      const io::Axis up = c.up.empty() ? io::Axis::kPosY : io::ParseAxis(c.up, "corpus.up");
+      const io::Axis fwd =
+          c.forward.empty() ? io::DefaultForward(up) : io::ParseAxis(c.forward, "corpus.forward");
+      io::BvhToRobotRotation(up, fwd);
+    } catch (const Error& e) {
+      d->Add(node(c.forward.empty() ? "up" : "forward"),
+             c.forward.empty() ? "corpus.up" : "corpus.forward", e.what());
+    }
+  } else {
+    for (const char* key : {"skeleton_map", "unit_m", "subject_height_m", "up", "forward"}) {
+      if (p.IsSet(key)) {
+        d->Add(node(key), std::string("corpus.") + key,
+               "only a bvh corpus takes this (format is " + c.format + ")");
+      }
+    }
+  }
+  if (n.IsMap() && c.path.empty()) {
+    d->Add(n, "corpus.path", "required: the corpus folder");
+  }
+  for (const std::string& s : c.splits) {
+    if (s != "train" && s != "val" && s != "test" && s != "additional") {
+      d->Add(n["splits"], "corpus.splits",
+             "unknown split '" + s + "' (train, val, test, additional)");
+    }
+  }
+  return c;
+}
+
+YAML::Node LoadConfigYaml(const std::string& file, const std::vector<std::string>& overrides,
+                          Diagnostics* d, const std::string& what) {
+  return LoadYaml(file, overrides, d, what);
+}
+
 JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>& overrides,
                         const StageRegistry& registry, const Extensions* extensions) {
   JobConfig job;
   job.file = fs::absolute(file).lexically_normal().string();
   job.base_dir = fs::path(job.file).parent_path().string();
   Diagnostics d(job.file);
-  YAML::Node root = LoadYaml(job.file, overrides, &d);
+  YAML::Node root = LoadYaml(job.file, overrides, &d, "job file");
   CheckKeys(root, kTopLevelKeys, "", &d);
 
   job.name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar()
                                                      : fs::path(job.file).stem().string();
 
-  // corpus
-  {
-    YAML::Node n = root["corpus"];
-    if (!n.IsDefined() || !n.IsMap()) {
-      d.Add(n.IsDefined() ? n : root, "corpus", "required mapping (format, path, ...)");
-    }
-    Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", &d);
-    job.corpus.format = p.GetString("format");
-    job.corpus.path =
-        PathValue(n.IsMap() ? n["path"] : YAML::Node(), p.GetString("path"), job.base_dir);
-    job.corpus.splits = p.GetStringList("splits");
-    job.corpus.speakers = p.GetStringList("speakers");
-    job.corpus.ids = p.GetStringList("ids");
-    job.corpus.exclude_ids = p.GetStringList("exclude_ids");
-    job.corpus.limit = p.GetInt("limit");
-    if (n.IsMap() && job.corpus.path.empty()) {
-      d.Add(n, "corpus.path", "required: the corpus folder");
-    }
-    for (const std::string& s : job.corpus.splits) {
-      if (s != "train" && s != "val" && s != "test" && s != "additional") {
-        d.Add(n["splits"], "corpus.splits",
-              "unknown split '" + s + "' (train, val, test, additional)");
-      }
-    }
-  }
+  job.corpus = ParseCorpusConfig(root, job.base_dir, &d);
 
   // robot, human, plugins
   if (YAML::Node r = root["robot"]; r.IsDefined() && !r.IsNull()) {
@@ -542,6 +605,15 @@ nlohmann::json JobConfig::SemanticJson() const {
                  {"splits", corpus.splits}, {"speakers", corpus.speakers},
                  {"ids", corpus.ids},       {"exclude_ids", corpus.exclude_ids},
                  {"limit", corpus.limit}};
+  // Keys added after the first release join only when set, so older jobs keep their hash.
+  if (corpus.fps > 0) j["corpus"]["fps"] = corpus.fps;
+  if (corpus.format == "bvh") {
+    j["corpus"]["skeleton_map"] = corpus.skeleton_map;
+    j["corpus"]["unit_m"] = corpus.unit_m;
+    j["corpus"]["subject_height_m"] = corpus.subject_height_m;
+    j["corpus"]["up"] = corpus.up;
+    j["corpus"]["forward"] = corpus.forward;
+  }
   j["robot"] = robot;
   if (!robot.empty()) {
     j["retarget"] = {{"keypoint_map", retarget.keypoint_map},

@@ -10,7 +10,10 @@
 //
 //   name: demo
 //   corpus:   {format: beat2, path: <required>, splits: [...], speakers: [...], ids: [globs],
-//              exclude_ids: [globs], limit: 0}
+//              exclude_ids: [globs], limit: 0,
+//              fps: 0}                                 # resample on load; 0 = keep the file's
+//   (format: amass | bvh read folder trees; bvh also takes skeleton_map: <yaml> (required),
+//    unit_m: <m per unit> or subject_height_m: <m>, up: +y, forward: +z)
 //   robot: robots/unitree_g1_29dof/robot.yaml
 //   retarget: {keypoint_map: keypoint_maps/g1_smplx.yaml,   # robot <- human correspondence
 //              contact_max_step_m: 0.01, contact_height_band_m: 0.025}  # human foot contacts
@@ -44,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "curation/core/diagnostics.h"
 #include "curation/core/params.h"
 #include "curation/core/stage_registry.h"
 
@@ -65,6 +69,15 @@ struct CorpusConfig {
   std::vector<std::string> ids;       // glob patterns on sequence ids
   std::vector<std::string> exclude_ids;
   int64_t limit = 0;  // 0 = no limit (after selection, in id order)
+  // The rate every sequence is resampled to on load (io/motion_resampling.h); 0 = the file's.
+  double fps = 0;
+  // bvh only: the skeleton map (absolute path; which source joint stands for which SMPL-X
+  // joint) and how to read the files (units, axes: io::CorpusOptions).
+  std::string skeleton_map;
+  double unit_m = 0;
+  double subject_height_m = 0;
+  std::string up;
+  std::string forward;
 };
 
 // The job's `retarget:` section: how the human maps onto the robot, for every stage at once.
@@ -136,6 +149,16 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
 // Reads only the `plugins:` list (with overrides) so they can be loaded before validation.
 std::vector<std::string> ReadPluginList(const std::string& file,
                                         const std::vector<std::string>& overrides);
+
+// A config file's YAML with `--set key.path=value` overrides applied (problems into `d`, which
+// throws for an unreadable file; `what` names the kind of file in messages, e.g. "job file").
+YAML::Node LoadConfigYaml(const std::string& file, const std::vector<std::string>& overrides,
+                          Diagnostics* d, const std::string& what);
+
+// The `corpus:` section of `root` (a job's or an evaluation file's), every key checked, format
+// rules included (a bvh corpus needs its skeleton map and unit; other formats refuse the bvh
+// keys). Paths resolve against `base_dir` (values from --set: the working directory).
+CorpusConfig ParseCorpusConfig(const YAML::Node& root, const std::string& base_dir, Diagnostics* d);
 
 // The declared keys of the fixed sections, for docs and `ikeer stages --config-keys`.
 const ParamDecls& CorpusDecls();

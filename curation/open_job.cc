@@ -7,6 +7,7 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_setup.h"
 #include "retarget/robot_description.h"
+#include "retarget/skeleton_map.h"
 #include "retarget/smplx_body_model.h"
 
 namespace ikeer::curation {
@@ -75,9 +76,23 @@ OpenedJob OpenJob(JobRegistries registries, const OpenJobOptions& options) {
       throw ConfigError({{c.file, 0, "human.body_model", e.what()}});
     }
   }
+  if (!c.corpus.skeleton_map.empty()) {
+    try {
+      r.skeleton_map = std::make_shared<retarget::SkeletonMap>(
+          retarget::SkeletonMap::Load(c.corpus.skeleton_map));
+    } catch (const Error& e) {
+      throw ConfigError({{c.file, 0, "corpus.skeleton_map", e.what()}});
+    }
+  }
+  r.target_fps = c.corpus.fps;
   if (options.open_corpus) {
     try {
-      job.corpus = registries.corpora->Open(c.corpus.format, c.corpus.path);
+      io::CorpusOptions corpus_options;
+      corpus_options.unit_m = c.corpus.unit_m;
+      corpus_options.subject_height_m = c.corpus.subject_height_m;
+      corpus_options.up = c.corpus.up;
+      corpus_options.forward = c.corpus.forward;
+      job.corpus = registries.corpora->Open(c.corpus.format, c.corpus.path, corpus_options);
     } catch (const Error& e) {
       throw ConfigError({{c.file, 0, "corpus.path", e.what()}});
     }

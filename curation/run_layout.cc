@@ -62,42 +62,4 @@ void PrepareOutputDir(const std::filesystem::path& root) {
   ::unlink(probe.c_str());
 }
 
-void WriteFileAtomic(const std::filesystem::path& path, const std::string& text) {
-  std::error_code ec;
-  std::filesystem::create_directories(path.parent_path(), ec);
-  Check(!ec, path.parent_path().string() + ": cannot create the folder: " + ec.message());
-  const std::filesystem::path tmp =
-      path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  Check(fd >= 0,
-        path.string() + ": cannot create " + tmp.filename().string() + ": " + std::strerror(errno));
-  // Any failure below: the temporary goes, the message says why (ENOSPC, EDQUOT, EIO, ...).
-  auto fail = [&](const char* what, int err) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": " + what + ": " + std::strerror(err));
-  };
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("write failed", errno);
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0) fail("fsync failed", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": close failed: " + std::strerror(err));
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw Error(path.string() + ": cannot rename into place: " + ec.message());
-  }
-}
-
 }  // namespace ikeer::curation

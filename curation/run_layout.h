@@ -48,8 +48,4 @@ void PrepareOutputDir(const std::filesystem::path& root);
 
 std::string TaskName(int task);  // "task-007"
 
-// Writes `text` to `path` atomically (temporary file in the same folder, fsync, rename). On
-// failure the temporary is removed and the Error names the file and the system's reason.
-void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
-
 }  // namespace ikeer::curation

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "io/atomic_file.h"
 #include "io/error.h"
 
 namespace ikeer::curation {
@@ -244,12 +245,12 @@ void WriteTaskOutputs(const RunLayout& layout, const Ledger& ledger, int task) {
   std::vector<std::string> manifest, rejected;
   Accumulate(ledger, &acc, &manifest, &rejected, nullptr);
   const auto dir = layout.task_dir(task);
-  WriteFileAtomic(dir / "manifest.jsonl", JoinLines(manifest));
-  WriteFileAtomic(dir / "rejected.jsonl", JoinLines(rejected));
+  io::WriteFileAtomically(dir / "manifest.jsonl", JoinLines(manifest));
+  io::WriteFileAtomically(dir / "rejected.jsonl", JoinLines(rejected));
   json stats = acc.ToJson();
   stats["task"] = task;
   stats["complete"] = acc.pending == 0;
-  WriteFileAtomic(dir / "stats.json", stats.dump(2) + "\n");
+  io::WriteFileAtomically(dir / "stats.json", stats.dump(2) + "\n");
 }
 
 MergeResult MergeRun(const RunLayout& layout, int num_tasks) {
@@ -282,14 +283,14 @@ MergeResult MergeRun(const RunLayout& layout, int num_tasks) {
   std::string manifest_text, rejected_text;
   for (auto& [id, offset, row] : manifest_rows) manifest_text += row + "\n";
   for (auto& [id, row] : rejected_rows) rejected_text += row + "\n";
-  WriteFileAtomic(layout.root / "manifest.jsonl", manifest_text);
-  WriteFileAtomic(layout.root / "rejected.jsonl", rejected_text);
+  io::WriteFileAtomically(layout.root / "manifest.jsonl", manifest_text);
+  io::WriteFileAtomically(layout.root / "rejected.jsonl", rejected_text);
 
   json stats = acc.ToJson();
   stats["num_tasks"] = num_tasks;
   stats["complete"] = result.incomplete.empty();
   stats["incomplete_tasks"] = result.incomplete;
-  WriteFileAtomic(layout.root / "stats.json", stats.dump(2) + "\n");
+  io::WriteFileAtomically(layout.root / "stats.json", stats.dump(2) + "\n");
 
   for (const auto& [split, by_shard] : shards) {
     json list = json::array();
@@ -300,7 +301,7 @@ MergeResult MergeRun(const RunLayout& layout, int num_tasks) {
                   {"wids_version", 1},
                   {"name", split},
                   {"shardlist", list}};
-    WriteFileAtomic(layout.index(split), index.dump(2) + "\n");
+    io::WriteFileAtomically(layout.index(split), index.dump(2) + "\n");
   }
   result.kept = acc.kept;
   result.dropped = acc.dropped;

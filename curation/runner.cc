@@ -24,6 +24,7 @@
 #include "curation/run_outputs.h"
 #include "curation/sample_encoder.h"
 #include "curation/shard_writer.h"
+#include "io/atomic_file.h"
 #include "io/hash.h"
 #include "retarget/robot_description.h"
 
@@ -132,7 +133,7 @@ void CheckOrWriteRunJson(const RunLayout& layout, const json& info, bool restart
     }
     return;
   }
-  WriteFileAtomic(path, info.dump(2) + "\n");
+  io::WriteFileAtomically(path, info.dump(2) + "\n");
 }
 
 void ClearTask(const RunLayout& layout, int task) {
@@ -443,9 +444,9 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   auto commit = [&](Finished& f) {
     if (!f.encoded.trim_note.empty()) log.Line(f.encoded.trim_note);
     const std::string report_path = layout.report(f.ref.id).string();
-    if (job.output.reports) WriteFileAtomic(report_path, f.encoded.report.dump(1) + "\n");
+    if (job.output.reports) io::WriteFileAtomically(report_path, f.encoded.report.dump(1) + "\n");
     for (const auto& [name, bytes] : f.encoded.side_files) {
-      WriteFileAtomic(layout.root / name, bytes);
+      io::WriteFileAtomically(layout.root / name, bytes);
     }
     const Decision d = f.encoded.decision;
     if (d == Decision::kKeep) {

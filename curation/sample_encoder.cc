@@ -172,7 +172,10 @@ json StagesJson(const std::vector<StageOutcome>& outcomes, size_t from) {
 json SourceJson(const Sequence& seq, const EncodeContext& ctx) {
   return {{"motion", RelativeTo(seq.ref.motion_path, ctx.corpus_root)},
           {"audio", RelativeTo(seq.ref.audio_path, ctx.corpus_root)},
-          {"motion_sha256", seq.source_hash}};
+          {"motion_sha256", seq.source_hash},
+          {"format", seq.source_format},
+          {"skeleton", seq.source_skeleton},
+          {"fps", seq.source_fps}};
 }
 
 json ReportHeader(const Sequence& seq, const EncodeContext& ctx, int frames, Decision decision) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "curation/run_layout.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 
 extern char** environ;
@@ -272,8 +273,8 @@ SlurmSubmission SubmitToSlurm(const SlurmJobSpec& spec, const std::string& sbatc
   const std::string array_script = ArrayScript(spec);
   const std::string merge_script = MergeScript(spec);
   fs::create_directories(LogsDir(spec));
-  WriteFileAtomic(ArrayScriptPath(spec), array_script);
-  WriteFileAtomic(MergeScriptPath(spec), merge_script);
+  io::WriteFileAtomically(ArrayScriptPath(spec), array_script);
+  io::WriteFileAtomically(MergeScriptPath(spec), merge_script);
   for (const fs::path& p : {ArrayScriptPath(spec), MergeScriptPath(spec)}) {
     fs::permissions(p, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                     fs::perm_options::add);

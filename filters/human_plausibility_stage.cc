@@ -15,9 +15,12 @@
 #include <vector>
 
 #include "curation/core/frame_ranges.h"
+#include "curation/core/sequence_keypoints.h"
 #include "filters/ground_scene.h"
 #include "io/error.h"
+#include "retarget/frame_conversion.h"
 #include "retarget/human_fk.h"
+#include "retarget/rotation.h"
 #include "retarget/smplx_body_model.h"
 #include "retarget/smplx_skeleton.h"
 
@@ -126,7 +129,8 @@ std::optional<GroundScene> LoadScene(const Params& p, const std::string& config_
 class HumanPlausibilityStage : public curation::Stage {
  public:
   HumanPlausibilityStage(const Params& p, const curation::JobResources& r)
-      : body_model_(r.body_model.get()),
+      : resources_(r),
+        require_audio_(p.GetBool("require_audio")),
         min_frames_(p.GetInt("min_frames")),
         expected_fps_(p.GetDouble("expected_fps")),
         fps_tolerance_(p.GetDouble("fps_tolerance")),
@@ -152,32 +156,54 @@ class HumanPlausibilityStage : public curation::Stage {
   }
 
   StageResult Process(Sequence& seq) override {
-    if (!seq.motion) {
+    if (!seq.motion && !seq.joints) {
       return StageResult::Fail("no_motion", "human_plausibility needs the load stage first");
     }
     if (!scene_error_.empty()) return StageResult::Fail("scene_unreadable", scene_error_);
-    const io::SmplxMotion& motion = *seq.motion;
     Metrics m;
-    const int T = motion.frames();
+    const int T = seq.frames();
     m["frames"] = T;
-    m["fps"] = motion.fps;
+    m["fps"] = seq.fps();
 
     // --- file level (non_finite is per frame, so it carries its frames) ---
-    for (const auto& [name, mat] :
-         {std::pair<const char*, const Eigen::MatrixXd*>{"poses", &motion.poses},
-          {"trans", &motion.trans}}) {
-      int column = -1;
-      const int t = FirstNonFiniteRow(*mat, &column);
-      if (t >= 0) {
-        std::vector<bool> bad(T, false);
-        for (int i = 0; i < T; ++i) {
-          bad[i] = (i < motion.poses.rows() && !motion.poses.row(i).allFinite()) ||
-                   (i < motion.trans.rows() && !motion.trans.row(i).allFinite());
+    if (seq.motion) {
+      const io::SmplxMotion& motion = *seq.motion;
+      for (const auto& [name, mat] :
+           {std::pair<const char*, const Eigen::MatrixXd*>{"poses", &motion.poses},
+            {"trans", &motion.trans}}) {
+        int column = -1;
+        const int t = FirstNonFiniteRow(*mat, &column);
+        if (t >= 0) {
+          std::vector<bool> bad(T, false);
+          for (int i = 0; i < T; ++i) {
+            bad[i] = (i < motion.poses.rows() && !motion.poses.row(i).allFinite()) ||
+                     (i < motion.trans.rows() && !motion.trans.row(i).allFinite());
+          }
+          m["first_bad_frame"] = t;
+          return StageResult::Drop("non_finite",
+                                   std::string(name) + " is not finite at frame " +
+                                       std::to_string(t) + " (column " + std::to_string(column) +
+                                       ")",
+                                   m)
+              .WithBadFrames(curation::RangesOf(bad));
         }
-        m["first_bad_frame"] = t;
+      }
+    } else {
+      const io::JointMotion& jm = *seq.joints;
+      std::vector<bool> bad(T, false);
+      int first = -1, joint = -1;
+      for (int t = 0; t < T; ++t) {
+        for (int j = 0; j < jm.num_joints(); ++j) {
+          if (jm.position(t, j).allFinite() && jm.orientation(t, j).allFinite()) continue;
+          bad[t] = true;
+          if (first < 0) first = t, joint = j;
+        }
+      }
+      if (first >= 0) {
+        m["first_bad_frame"] = first;
         return StageResult::Drop("non_finite",
-                                 std::string(name) + " is not finite at frame " +
-                                     std::to_string(t) + " (column " + std::to_string(column) + ")",
+                                 "joint '" + jm.names[joint] + "' is not finite at frame " +
+                                     std::to_string(first),
                                  m)
             .WithBadFrames(curation::RangesOf(bad));
       }
@@ -187,42 +213,49 @@ class HumanPlausibilityStage : public curation::Stage {
           "too_short",
           std::to_string(T) + " frames, fewer than min_frames = " + std::to_string(min_frames_), m);
     }
-    if (std::abs(motion.fps - expected_fps_) > fps_tolerance_) {
+    if (std::abs(seq.fps() - expected_fps_) > fps_tolerance_) {
       return StageResult::Drop("frame_rate_mismatch",
-                               "frame rate " + Num(motion.fps) + " fps, expected " +
-                                   Num(expected_fps_) + " ± " + Num(fps_tolerance_),
+                               "frame rate " + Num(seq.fps()) + " fps, expected " +
+                                   Num(expected_fps_) + " ± " + Num(fps_tolerance_) +
+                                   " (resample on load with corpus.fps)",
                                m);
     }
     m["has_audio"] = seq.has_audio ? 1 : 0;
-    if (!seq.has_audio) {
-      return StageResult::Drop("audio_missing", "the sequence has no readable audio", m);
-    }
-    const double duration = motion.duration_s();
-    const double overlap = duration > 0 ? seq.audio_overlap_s / duration : 0.0;
-    m["audio_overlap_frac"] = overlap;
-    if (overlap < min_audio_overlap_) {
-      return StageResult::Drop("audio_no_overlap",
-                               "audio covers " + Num(seq.audio_overlap_s, 2) + " s of the " +
-                                   Num(duration, 2) + " s motion (" + Num(overlap) +
-                                   " < min_audio_overlap = " + Num(min_audio_overlap_) + ")",
-                               m);
-    }
-    double sum_sq = 0;
-    for (float s : seq.audio.samples) sum_sq += static_cast<double>(s) * s;
-    const double rms =
-        seq.audio.samples.empty() ? 0.0 : std::sqrt(sum_sq / seq.audio.samples.size());
-    m["audio_rms"] = rms;
-    if (rms < min_audio_rms_) {
-      return StageResult::Drop(
-          "audio_silent",
-          "audio RMS " + Num(rms, 6) + " below min_audio_rms = " + Num(min_audio_rms_, 6), m);
+    std::string note;
+    if (!seq.has_audio && !require_audio_) {
+      // A corpus without speech (AMASS, BVH mocap): the audio checks do not apply.
+      note = "no audio: the audio checks are not applicable (require_audio: false)";
+    } else {
+      if (!seq.has_audio) {
+        return StageResult::Drop("audio_missing", "the sequence has no readable audio", m);
+      }
+      const double duration = T / seq.fps();
+      const double overlap = duration > 0 ? seq.audio_overlap_s / duration : 0.0;
+      m["audio_overlap_frac"] = overlap;
+      if (overlap < min_audio_overlap_) {
+        return StageResult::Drop("audio_no_overlap",
+                                 "audio covers " + Num(seq.audio_overlap_s, 2) + " s of the " +
+                                     Num(duration, 2) + " s motion (" + Num(overlap) +
+                                     " < min_audio_overlap = " + Num(min_audio_overlap_) + ")",
+                                 m);
+      }
+      double sum_sq = 0;
+      for (float s : seq.audio.samples) sum_sq += static_cast<double>(s) * s;
+      const double rms =
+          seq.audio.samples.empty() ? 0.0 : std::sqrt(sum_sq / seq.audio.samples.size());
+      m["audio_rms"] = rms;
+      if (rms < min_audio_rms_) {
+        return StageResult::Drop(
+            "audio_silent",
+            "audio RMS " + Num(rms, 6) + " below min_audio_rms = " + Num(min_audio_rms_, 6), m);
+      }
     }
 
     // --- motion level: every Drop carries the frames at fault ---
-    const retarget::SmplxSkeleton skeleton = retarget::SkeletonForMotion(motion, body_model_);
     const retarget::HumanKeypoints kp =
-        retarget::ComputeHumanKeypoints(motion, skeleton, retarget::HumanFkOptions::BodyOnly());
-    const double fps = motion.fps;
+        curation::SequenceKeypoints(seq, resources_, retarget::HumanFkOptions::BodyOnly());
+    const retarget::SmplxSkeleton& skeleton = kp.skeleton();
+    const double fps = seq.fps();
     const int one_second = std::max(1, static_cast<int>(std::lround(fps)));
 
     // Root speed (pelvis joint, 3-D, per frame step). A too-fast step t-1 -> t puts both frames
@@ -266,8 +299,13 @@ class HumanPlausibilityStage : public curation::Stage {
     Eigen::Vector3d bone_axis[4];
     for (int k = 0; k < 4; ++k)
       bone_axis[k] = skeleton.rest_offset(kTwistJoints[k][1]).normalized();
+    // Local rotations in SMPL-X's frame: the file's own axis-angle for SMPL-X motion, else the
+    // keypoints' parent-relative orientation (the same rotation, angle folded into [0, pi]).
     auto aa = [&](int t, int j) -> Eigen::Vector3d {
-      return motion.poses.block<1, 3>(t, 3 * j).transpose();
+      if (seq.motion) return seq.motion->poses.block<1, 3>(t, 3 * j).transpose();
+      const Eigen::Matrix3d R_PJ =
+          kp.orientation(t, retarget::SmplxParent(j)).transpose() * kp.orientation(t, j);
+      return retarget::RobotToSmplxPosition(retarget::RotationToAxisAngle(R_PJ));
     };
     // The twist is unwrapped over time: one frame cannot tell a twist of 4 rad from one of
     // 4 − 2π ≈ −2.3 rad, but a limb that turned continuously to 4 rad went through π on the way.
@@ -446,7 +484,9 @@ class HumanPlausibilityStage : public curation::Stage {
                  m)
           .WithBadFrames(curation::RangesOf(pelvis_out));
     }
-    return StageResult::Keep(std::move(m));
+    StageResult kept = StageResult::Keep(std::move(m));
+    kept.details = note;
+    return kept;
   }
 
  private:
@@ -460,7 +500,8 @@ class HumanPlausibilityStage : public curation::Stage {
     return GroundScene::FlatFloor(Median(foot_z));
   }
 
-  const retarget::SmplxBodyModel* body_model_;
+  const curation::JobResources& resources_;
+  const bool require_audio_;
   const int64_t min_frames_;
   const double expected_fps_, fps_tolerance_;
   const double min_audio_rms_, min_audio_overlap_;
@@ -499,7 +540,11 @@ void Validate(const Params& p, const std::string& where, const curation::Extensi
 curation::StageInfo HumanPlausibilityStageInfo() {
   curation::ParamDecls d;
   d.Int("min_frames", 60, 1, 1000000, "shortest kept sequence (frames)")
-      .Double("expected_fps", 30.0, 1.0, 1000.0, "frame rate the corpus must have (BEAT2: 30)")
+      .Double("expected_fps", 30.0, 1.0, 1000.0,
+              "frame rate the sequences must have after load (BEAT2: 30; see corpus.fps)")
+      .Bool("require_audio", true,
+            "drop a sequence without audio (co-speech corpora); false: the audio checks are not "
+            "applicable to it (AMASS, BVH mocap)")
       .Double("fps_tolerance", 0.01, 0.0, 100.0, "allowed |fps - expected_fps|")
       .Double("min_audio_rms", 1e-4, 0.0, 1.0, "audio RMS below this is silent (1e-4 = -80 dBFS)")
       .Double("min_audio_overlap", 0.9, 0.0, 1.0,

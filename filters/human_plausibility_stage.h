@@ -1,10 +1,13 @@
 // Stage `human_plausibility`: drops source sequences whose human motion or audio cannot be a
 // plausible, usable co-speech recording, before any retargeting work is spent on them.
 //
-// Runs after `load` (it reads seq.motion, seq.audio, seq.has_audio, seq.audio_overlap_s) and
-// computes its own body-only FK (retarget::ComputeHumanKeypoints, robot Z-up frame), so it does
-// not depend on `human_fk`. Checks, in this order, each with its own reason code; the first one
-// that fails drops the sequence (so each defect gets one reason):
+// Runs after `load` (it reads the motion, seq.audio, seq.has_audio, seq.audio_overlap_s) and
+// computes its own body-only keypoints the way `human_fk` does (curation::SequenceKeypoints:
+// SMPL-X FK, or a BVH's joint frames through the skeleton map; robot Z-up frame), so it does
+// not depend on `human_fk`. With `require_audio: false` a sequence without audio skips the
+// audio checks ("not applicable", said in the Keep's details) instead of audio_missing. Checks, in
+// this order, each with its own reason code; the first one that fails drops the sequence (so each
+// defect gets one reason):
 //   file level:   non_finite, too_short, frame_rate_mismatch,
 //                 audio_missing, audio_silent, audio_no_overlap
 //   motion level: root_teleport, twisted_limb, floating, ground_penetration, root_jerk,

@@ -18,6 +18,7 @@
 #include <thread>
 #include <tuple>
 
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/hash.h"
 #include "retarget/robot_description.h"
@@ -139,42 +140,6 @@ std::unique_ptr<octomap::OcTree> SampleOneMap(const RobotModel& model, const Eff
   tree->toMaxLikelihood();
   tree->prune();
   return tree;
-}
-
-// A temporary name no other thread or process uses at the same time.
-fs::path TempName(const fs::path& path) {
-  static std::atomic<uint64_t> counter{0};
-  std::ostringstream name;
-  name << "." << path.filename().string() << ".tmp-" << ::getpid() << "-"
-       << std::hash<std::thread::id>()(std::this_thread::get_id()) << "-" << counter++;
-  return path.parent_path() / name.str();
-}
-
-// Writes `bytes` to `path` atomically: a unique temporary file, fsync, rename.
-void WriteAtomic(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = TempName(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  Check(fd >= 0, tmp.string() + ": cannot create");
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(tmp.string() + ": write failed");
-    }
-    done += static_cast<size_t>(n);
-  }
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!synced) ::unlink(tmp.c_str());
-  Check(synced, tmp.string() + ": fsync failed");
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": cannot rename into place: " + ec.message());
-  }
 }
 
 std::string BtBytes(const octomap::OcTree& tree) {
@@ -339,7 +304,7 @@ std::shared_ptr<const ReachabilityMaps> ReachabilityMaps::LoadOrBuild(
       nlohmann::json files = nlohmann::json::array();
       for (int e = 0; e < maps->num_effectors(); ++e) {
         const std::string bytes = BtBytes(maps->tree(e));
-        WriteAtomic(folder / (effector_points[e] + ".bt"), bytes);
+        io::WriteFileAtomically(folder / (effector_points[e] + ".bt"), bytes);
         files.push_back({{"name", effector_points[e]}, {"sha256", io::Sha256Hex(bytes)}});
       }
       char resolution[64];
@@ -348,7 +313,8 @@ std::shared_ptr<const ReachabilityMaps> ReachabilityMaps::LoadOrBuild(
                                        {"robot", robot.name},        {"robot_hash", robot_hash},
                                        {"samples", options.samples}, {"resolution_m", resolution},
                                        {"seed", options.seed},       {"effectors", files}};
-      WriteAtomic(manifest_path, manifest.dump(2) + "\n");  // last: marks the set complete
+      io::WriteFileAtomically(manifest_path,
+                              manifest.dump(2) + "\n");  // last: marks the set complete
     } catch (const std::exception& ex) {
       Warn("reachability cache " + folder.string() + " not written: " + ex.what());
     }
@@ -414,7 +380,7 @@ void ReachabilityMaps::WriteBt(int e, const fs::path& path) const {
   } catch (const std::exception& ex) {
     throw Error(path.string() + ": cannot create the folder: " + ex.what());
   }
-  WriteAtomic(path, bytes);
+  io::WriteFileAtomically(path, bytes);
 }
 
 }  // namespace ikeer::filters

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "io/error.h"
+#include "io/hash.h"
 
 namespace ikeer::io {
 namespace {
@@ -439,7 +440,7 @@ BvhFile ParseBvh(std::string_view text, const std::string& source, const BvhLimi
   return out;
 }
 
-BvhFile ReadBvhFile(const std::string& path, const BvhLimits& limits) {
+BvhFile ReadBvhFile(const std::string& path, const BvhLimits& limits, std::string* sha256) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) throw Error(path + ": cannot open: " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw Error(path + ": not a regular file");
@@ -452,6 +453,7 @@ BvhFile ReadBvhFile(const std::string& path, const BvhLimits& limits) {
   std::string text(static_cast<size_t>(st.st_size), '\0');
   in.read(text.data(), st.st_size);
   if (in.gcount() != st.st_size) throw Error(path + ": read error");
+  if (sha256 != nullptr) *sha256 = Sha256Hex(text);
   return ParseBvh(text, path, limits);
 }
 

@@ -87,7 +87,9 @@ struct BvhFile {
 
 // Parses BVH text; `source` names it in messages.
 BvhFile ParseBvh(std::string_view text, const std::string& source, const BvhLimits& limits = {});
-// Reads and parses a file (its size checked against the limits before reading).
-BvhFile ReadBvhFile(const std::string& path, const BvhLimits& limits = {});
+// Reads and parses a file (its size checked against the limits before reading); with `sha256`,
+// also the SHA-256 (hex) of the bytes read.
+BvhFile ReadBvhFile(const std::string& path, const BvhLimits& limits = {},
+                    std::string* sha256 = nullptr);
 
 }  // namespace ikeer::io

@@ -152,6 +152,12 @@ JointMotion BvhForwardKinematics(const BvhFile& bvh, const BvhFkOptions& options
     m.names.push_back(j.name);
     m.parents.push_back(j.parent);
   }
+  m.rest_p_WJ.resize(J);
+  for (int j = 0; j < J; ++j) {
+    const BvhJoint& joint = bvh.joints[j];
+    const Eigen::Vector3d p_W = R_WB * (s * joint.offset);
+    m.rest_p_WJ[j] = joint.parent < 0 ? p_W : m.rest_p_WJ[joint.parent] + p_W;
+  }
   m.p_WJ.resize(static_cast<size_t>(J) * bvh.num_frames);
   m.R_WJ.resize(m.p_WJ.size());
   std::vector<Eigen::Matrix3d> R_BJ(J);

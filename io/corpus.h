@@ -25,6 +25,7 @@
 #include "io/error.h"
 #include "io/sequence_ref.h"
 #include "io/smplx_motion.h"
+#include "io/source_motion.h"
 
 namespace ikeer::io {
 
@@ -36,6 +37,17 @@ struct CorpusSelection {
   std::vector<std::string> ids;          // fnmatch globs on ids, any may match
   std::vector<std::string> exclude_ids;  // fnmatch globs on ids, none may match
   int64_t limit = 0;                     // at most this many (after the rest), 0 = no limit
+};
+
+// How a job reads its corpus's files, beyond the folder: what the files themselves do not say.
+// Formats ignore what does not concern them (the job config rejects such keys for the format).
+struct CorpusOptions {
+  // BVH (io/bvh_fk.h): metres per file unit, or 0 and the subject's height; the file's up and
+  // forward axes ("+y", "-z", ...; empty = the BVH defaults).
+  double unit_m = 0.0;
+  double subject_height_m = 0.0;
+  std::string up;
+  std::string forward;
 };
 
 // The motion file exists and parses, but its arrays disagree with each other or with the
@@ -65,6 +77,10 @@ class Corpus {
   // The same, and the SHA-256 (hex) of the motion file's bytes into *sha256. The default hashes
   // the file and then decodes it; a format whose reader holds the bytes anyway reads it once.
   virtual SmplxMotion LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const;
+  // The sequence's motion in the layout the format delivers (source_motion.h), with the SHA-256
+  // (hex) of the file's bytes into *sha256. The default wraps LoadMotionAndHash (SMPL-X
+  // formats); a format delivering joint frames overrides it. Errors as LoadMotion.
+  virtual SourceMotion LoadSource(const SequenceRef& ref, std::string* sha256) const;
   // The sequence's audio at 16 kHz mono (resampled / downmixed if the file is not); Error if
   // it is missing or unreadable. The default reads ref.audio_path.
   virtual Audio LoadAudio(const SequenceRef& ref) const;
@@ -73,7 +89,8 @@ class Corpus {
   std::vector<SequenceRef> Select(const CorpusSelection& selection) const;
 };
 
-using CorpusFactory = std::function<std::unique_ptr<Corpus>(const std::string& root)>;
+using CorpusFactory =
+    std::function<std::unique_ptr<Corpus>(const std::string& root, const CorpusOptions& options)>;
 
 struct CorpusInfo {
   std::string format;  // the `corpus.format` value
@@ -88,13 +105,25 @@ class CorpusRegistry {
   const CorpusInfo* Find(const std::string& format) const;
   std::vector<std::string> Formats() const;
   // Opens `root` as `format`; Error naming the known formats when it is not registered.
-  std::unique_ptr<Corpus> Open(const std::string& format, const std::string& root) const;
+  std::unique_ptr<Corpus> Open(const std::string& format, const std::string& root,
+                               const CorpusOptions& options = {}) const;
 
  private:
   std::map<std::string, CorpusInfo> formats_;
 };
 
-// The formats ikeer ships: beat2.
+// The motion files of a folder tree with extension `ext` (".npz", ".bvh"; case-insensitive),
+// as refs sorted by id, for formats without a listing file of their own (AMASS, BVH). The id is
+// the path relative to `root` without the extension, '/' written "__" and '.' written "_" (ids
+// name report files and shard keys, which may hold neither); split "unknown"; tags: `dataset`
+// (the first folder under root, if any) and `speaker` (the file's own folder, if any: AMASS
+// and CMU keep one subject per folder). The audio is the WAV beside it with the same stem
+// (audio_path empty when there is none). Two files whose ids collide: the second is left
+// out and named in *problems. Error if `root` is not a folder.
+std::vector<SequenceRef> ListMotionFiles(const std::string& root, const std::string& ext,
+                                         std::vector<std::string>* problems);
+
+// The formats ikeer ships: beat2, amass, bvh.
 void RegisterBuiltinCorpora(CorpusRegistry* registry);
 // A registry holding the built-ins (the one the engine and the tools use).
 const CorpusRegistry& BuiltinCorpora();

@@ -20,6 +20,10 @@ struct JointMotion {
   int num_frames = 0;
   std::vector<Eigen::Vector3d> p_WJ;
   std::vector<Eigen::Matrix3d> R_WJ;
+  // The rest pose (every joint's R_WJ = I), one position per joint in W, metres, the root at
+  // its rest offset: what the joint orientations are measured from. BVH: the offsets alone
+  // (all channels zero). May be empty when the source has no rest pose.
+  std::vector<Eigen::Vector3d> rest_p_WJ;
 
   int num_joints() const { return static_cast<int>(names.size()); }
   double duration_s() const { return num_frames / fps; }

@@ -80,6 +80,7 @@ JointMotion ResampleMotion(const JointMotion& motion, double fps_out) {
   out.fps = fps_out;
   out.names = motion.names;
   out.parents = motion.parents;
+  out.rest_p_WJ = motion.rest_p_WJ;
   out.num_frames = static_cast<int>(grid.size());
   const int J = motion.num_joints();
   out.p_WJ.resize(static_cast<size_t>(out.num_frames) * J);

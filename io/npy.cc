@@ -877,28 +877,4 @@ void WriteNpyFile(const std::string& path, const NpyArray& array) {
   WriteFileAtomically(path, bytes);
 }
 
-void WriteFileAtomically(const std::string& path, std::string_view bytes) {
-  static std::atomic<uint64_t> counter{0};
-  const std::string tmp =
-      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) {
-    throw Error(path + ": cannot create temporary file " + tmp + ": " + std::strerror(errno));
-  }
-  const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !closed) {
-    const int err = !wrote ? write_errno : errno;
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot write " + std::to_string(bytes.size()) +
-                " bytes: " + std::strerror(err));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot rename " + tmp + " into place: " + std::strerror(err));
-  }
-}
-
 }  // namespace ikeer::io

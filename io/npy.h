@@ -29,6 +29,8 @@
 #include <string_view>
 #include <vector>
 
+#include "io/atomic_file.h"
+
 namespace ikeer::io {
 
 // The BEAT2 dtypes first; the other integer widths (e.g. SMPL-X model files' uint32 faces)
@@ -140,9 +142,5 @@ std::string SerializeNpy(const NpyArray& array);
 // File convenience wrappers (errors name the path). Writing is atomic (see WriteFileAtomically).
 NpyArray ReadNpyFile(const std::string& path);
 void WriteNpyFile(const std::string& path, const NpyArray& array);
-
-// Writes `bytes` to a unique `<path>.tmp-<pid>-<n>` file and renames it over `path`, so a
-// reader (or a crashed run) never sees half a file. Throws Error naming `path` on failure.
-void WriteFileAtomically(const std::string& path, std::string_view bytes);
 
 }  // namespace ikeer::io

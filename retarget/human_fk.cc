@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "io/amass_motion.h"
 #include "io/error.h"
 #include "retarget/frame_conversion.h"
 #include "retarget/rotation.h"
@@ -104,6 +105,11 @@ std::vector<int> SelectHumanJoints(const HumanFkOptions& options) {
 
 HumanKeypoints ComputeHumanKeypoints(const io::SmplxMotion& motion, const SmplxSkeleton& skeleton,
                                      const HumanFkOptions& options) {
+  if (motion.up_axis == io::UpAxis::kZ) {
+    // AMASS: into SMPL-X's Y-up world about this skeleton's rest pelvis (io/amass_motion.h).
+    return ComputeHumanKeypoints(io::AmassZUpToYUp(motion, skeleton.rest_position(0)), skeleton,
+                                 options);
+  }
   const Eigen::Index T = motion.poses.rows();
   if (motion.poses.cols() != kSmplxPoseSize) {
     throw Error("human FK: SmplxMotion.poses has " + std::to_string(motion.poses.cols()) +

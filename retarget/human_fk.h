@@ -100,8 +100,10 @@ class HumanKeypoints {
 // extra joint outside [0, 55).
 std::vector<int> SelectHumanJoints(const HumanFkOptions& options);
 
-// FK of a whole sequence on `skeleton`. Throws Error when poses is not (T, 165), trans not
-// (T, 3), fps not positive, or a value is not finite (naming the frame and column).
+// FK of a whole sequence on `skeleton`. A Z-up motion (AMASS: motion.up_axis = kZ) is first
+// re-expressed Y-up about this skeleton's rest pelvis (io::AmassZUpToYUp). Throws Error when poses
+// is not (T, 165), trans not (T, 3), fps not positive, or a value is not finite (naming the frame
+// and column).
 HumanKeypoints ComputeHumanKeypoints(const io::SmplxMotion& motion, const SmplxSkeleton& skeleton,
                                      const HumanFkOptions& options = {});
 

@@ -15,6 +15,7 @@ class Corpus;
 namespace ikeer::retarget {
 struct RetargetSetup;
 struct RobotDescription;
+class SkeletonMap;
 class SmplxBodyModel;
 }  // namespace ikeer::retarget
 
@@ -26,6 +27,11 @@ struct JobResources {
   std::string robot_hash;  // SHA-256 of the robot description files
   // The user's SMPL-X body model, or null for the built-in neutral skeleton.
   std::shared_ptr<const retarget::SmplxBodyModel> body_model;
+  // The corpus's skeleton map (`corpus.skeleton_map`: source joint for each SMPL-X joint), for
+  // corpora of joint frames (BVH); null for SMPL-X formats.
+  std::shared_ptr<const retarget::SkeletonMap> skeleton_map;
+  // The rate `load` resamples every sequence to (`corpus.fps`); 0 = keep the file's.
+  double target_fps = 0;
   // The job's `retarget:` section (keypoint map, contact rule), loaded once; null when the job
   // has no robot. Every stage that retargets or measures against targets reads this one.
   std::shared_ptr<const retarget::RetargetSetup> retarget;

@@ -43,17 +43,36 @@ Sequence SliceSequence(const Sequence& seq, const FrameRange& range) {
   out.ref = seq.ref;
   out.frame_offset = seq.frame_offset + b;
   out.source_hash = seq.source_hash;
+  out.source_format = seq.source_format;
+  out.source_skeleton = seq.source_skeleton;
+  out.source_fps = seq.source_fps;
   out.outcomes = seq.outcomes;
 
-  const io::SmplxMotion& m = *seq.motion;
-  io::SmplxMotion& pm = out.motion.emplace();
-  pm.fps = m.fps;
-  pm.poses = m.poses.middleRows(b, n);
-  if (CheckRows(m.trans.rows(), T, "motion.trans", seq)) pm.trans = m.trans.middleRows(b, n);
-  pm.betas = m.betas;
-  pm.model = m.model;
-  pm.gender = m.gender;
-  const double fps = m.fps;
+  if (seq.motion) {
+    const io::SmplxMotion& m = *seq.motion;
+    io::SmplxMotion& pm = out.motion.emplace();
+    pm.fps = m.fps;
+    pm.poses = m.poses.middleRows(b, n);
+    if (CheckRows(m.trans.rows(), T, "motion.trans", seq)) pm.trans = m.trans.middleRows(b, n);
+    pm.betas = m.betas;
+    pm.model = m.model;
+    pm.gender = m.gender;
+    pm.source_skeleton = m.source_skeleton;
+    pm.up_axis = m.up_axis;
+  }
+  if (seq.joints) {
+    const io::JointMotion& m = *seq.joints;
+    io::JointMotion& pm = out.joints.emplace();
+    pm.fps = m.fps;
+    pm.names = m.names;
+    pm.parents = m.parents;
+    pm.rest_p_WJ = m.rest_p_WJ;
+    pm.num_frames = n;
+    const size_t J = m.names.size();
+    pm.p_WJ.assign(m.p_WJ.begin() + b * J, m.p_WJ.begin() + (b + n) * J);
+    pm.R_WJ.assign(m.R_WJ.begin() + b * J, m.R_WJ.begin() + (b + n) * J);
+  }
+  const double fps = seq.fps();
 
   // Audio: sample 0 of seq.audio is at source frame seq.frame_offset.
   out.has_audio = seq.has_audio;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "io/audio.h"
+#include "io/joint_motion.h"
 #include "io/mel.h"
 #include "io/sequence_ref.h"
 #include "io/smplx_motion.h"
@@ -61,9 +62,15 @@ struct Sequence {
   int frame_offset = 0;
 
   // --- filled by the `load` stage ---
-  std::string source_hash;  // SHA-256 of the motion .npz bytes
+  std::string source_hash;  // SHA-256 of the motion file's bytes
+  // The source motion, at the job's rate (corpus.fps; else the file's): SMPL-X parameters
+  // (BEAT2, AMASS) or global joint frames (BVH). Exactly one is set after `load`.
   std::optional<io::SmplxMotion> motion;
-  io::Audio audio;  // the audio span of the motion, 16 kHz mono (may be empty)
+  std::optional<io::JointMotion> joints;
+  std::string source_format;    // the corpus format ("beat2", "amass", "bvh")
+  std::string source_skeleton;  // "smplx", "smplh", or the skeleton map's name ("cmu")
+  double source_fps = 0;        // the file's own rate, before any resampling
+  io::Audio audio;              // the audio span of the motion, 16 kHz mono (may be empty)
   bool has_audio = false;
   double audio_overlap_s = 0;    // seconds of motion that have audio under them
   double audio_source_s = 0;     // length of the audio file (s)
@@ -86,8 +93,8 @@ struct Sequence {
   std::vector<FrameRange> keep_ranges;
   std::vector<StageOutcome> outcomes;
 
-  int frames() const { return motion ? motion->frames() : 0; }
-  double fps() const { return motion ? motion->fps : 30.0; }
+  int frames() const { return motion ? motion->frames() : joints ? joints->num_frames : 0; }
+  double fps() const { return motion ? motion->fps : joints ? joints->fps : 30.0; }
   // Metrics of all stages, flattened as "<stage>.<metric>".
   Metrics AllMetrics() const;
 };

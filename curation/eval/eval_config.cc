@@ -117,26 +117,12 @@ void ParseVariants(const YAML::Node& root, EvalConfig* config, Diagnostics* d) {
 
 }  // namespace
 
-EvalConfig LoadEvalConfig(const std::string& file) {
+EvalConfig LoadEvalConfig(const std::string& file, const std::vector<std::string>& overrides) {
   EvalConfig config;
   config.file = fs::absolute(file).lexically_normal().string();
   config.base_dir = fs::path(config.file).parent_path().string();
   Diagnostics d(config.file);
-  if (!fs::is_regular_file(config.file)) {
-    d.Add(0, "", "evaluation file not found");
-    d.ThrowIfAny();
-  }
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(config.file);
-  } catch (const YAML::Exception& e) {
-    d.Add(e.mark.line + 1, "", "YAML syntax error: " + e.msg);
-    d.ThrowIfAny();
-  }
-  if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
-    d.Add(0, "", problem);
-    d.ThrowIfAny();
-  }
+  YAML::Node root = LoadConfigYaml(config.file, overrides, &d, "evaluation file");
   if (!root.IsMap()) {
     d.Add(root, "", "an evaluation file must be a YAML mapping (name, corpus, variants, output)");
     d.ThrowIfAny();
@@ -156,25 +142,12 @@ EvalConfig LoadEvalConfig(const std::string& file) {
     config.align_mode = retarget::ParseBeatMode(p.GetString("align_mode"));
   }
 
-  // corpus: as a job's, every key declared by CorpusDecls.
-  {
-    const YAML::Node n = root["corpus"];
-    if (!n.IsDefined() || !n.IsMap()) {
-      d.Add(n.IsDefined() ? n : root, "corpus", "required mapping (format, path, ...)");
-    }
-    const Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", &d);
-    config.corpus.format = p.GetString("format");
-    config.corpus.path = Resolve(p.GetString("path"), config.base_dir);
-    config.corpus.splits = p.GetStringList("splits");
-    config.corpus.speakers = p.GetStringList("speakers");
-    config.corpus.ids = p.GetStringList("ids");
-    config.corpus.exclude_ids = p.GetStringList("exclude_ids");
-    config.corpus.limit = p.GetInt("limit");
-    if (n.IsMap() && config.corpus.path.empty()) {
-      d.Add(n, "corpus.path", "required: the corpus folder every variant runs on");
-    } else if (n.IsMap() && !fs::is_directory(config.corpus.path)) {
-      d.Add(n["path"], "corpus.path", "not a folder: " + config.corpus.path);
-    }
+  // corpus: as a job's (ParseCorpusConfig), and the folder must exist.
+  config.corpus = ParseCorpusConfig(root, config.base_dir, &d);
+  if (root["corpus"].IsMap() && !config.corpus.path.empty() &&
+      !fs::is_directory(config.corpus.path)) {
+    d.Add(root["corpus"]["path"].IsDefined() ? root["corpus"]["path"] : root["corpus"],
+          "corpus.path", "not a folder: " + config.corpus.path);
   }
 
   ParseVariants(root, &config, &d);
@@ -201,13 +174,22 @@ EvalConfig LoadEvalConfig(const std::string& file) {
 std::vector<std::string> CorpusOverrides(const CorpusConfig& corpus) {
   // Lists as JSON arrays: valid YAML flow sequences, with any character quoted safely.
   const auto list = [](const std::vector<std::string>& v) { return nlohmann::json(v).dump(); };
-  return {"corpus.format=" + corpus.format,
-          "corpus.path=" + corpus.path,
-          "corpus.splits=" + list(corpus.splits),
-          "corpus.speakers=" + list(corpus.speakers),
-          "corpus.ids=" + list(corpus.ids),
-          "corpus.exclude_ids=" + list(corpus.exclude_ids),
-          "corpus.limit=" + std::to_string(corpus.limit)};
+  std::vector<std::string> out = {"corpus.format=" + corpus.format,
+                                  "corpus.path=" + corpus.path,
+                                  "corpus.splits=" + list(corpus.splits),
+                                  "corpus.speakers=" + list(corpus.speakers),
+                                  "corpus.ids=" + list(corpus.ids),
+                                  "corpus.exclude_ids=" + list(corpus.exclude_ids),
+                                  "corpus.limit=" + std::to_string(corpus.limit)};
+  out.push_back("corpus.fps=" + nlohmann::json(corpus.fps).dump());
+  if (corpus.format == "bvh") {
+    out.push_back("corpus.skeleton_map=" + corpus.skeleton_map);
+    out.push_back("corpus.unit_m=" + nlohmann::json(corpus.unit_m).dump());
+    out.push_back("corpus.subject_height_m=" + nlohmann::json(corpus.subject_height_m).dump());
+    if (!corpus.up.empty()) out.push_back("corpus.up=" + corpus.up);
+    if (!corpus.forward.empty()) out.push_back("corpus.forward=" + corpus.forward);
+  }
+  return out;
 }
 
 }  // namespace ikeer::curation

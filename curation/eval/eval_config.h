@@ -7,8 +7,9 @@
 //
 //   name: demo_eval                  # optional; default: the file's stem
 //   corpus:                          # required; the same keys as a job's corpus (format, path,
-//     path: ../demo_out/corpus       #   splits, speakers, ids, exclude_ids, limit). It replaces
-//                                    #   every variant job's corpus section.
+//     path: ../demo_out/corpus       #   splits, speakers, ids, exclude_ids, limit, fps, and a
+//                                    #   bvh corpus's keys). It replaces every variant job's
+//                                    #   corpus section.
 //   variants:                        # required, non-empty: job files, each a path or a mapping
 //     - variants/ik_only.yaml        #   with `job:` and an optional `label:` (default: the job
 //     - {job: variants/ikeer.yaml, label: full}  # file's stem); labels are folder names
@@ -46,8 +47,10 @@ struct EvalConfig {
   retarget::BeatMode align_mode = retarget::BeatMode::kPaper;
 };
 
-// Parses and checks `file`. Throws ConfigError listing every problem.
-EvalConfig LoadEvalConfig(const std::string& file);
+// Parses and checks `file` with `--set key.path=value` overrides applied first (as a job file's:
+// relative paths given with --set resolve against the working directory). Throws ConfigError
+// listing every problem.
+EvalConfig LoadEvalConfig(const std::string& file, const std::vector<std::string>& overrides = {});
 
 // The `--set` overrides that replace a job's corpus section with `corpus` (every key of
 // CorpusDecls, so nothing of the job's own selection survives).

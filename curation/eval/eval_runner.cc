@@ -13,6 +13,7 @@
 #include "curation/open_job.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
+#include "io/atomic_file.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 
@@ -21,6 +22,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// The command line that reproduces the table, overrides included.
+std::string EvalCommand(const EvalOptions& o) {
+  std::string c = "ikeer eval " + o.config_file;
+  for (const std::string& s : o.overrides) c += " --set " + s;
+  return c;
+}
 
 constexpr char kMetricsStage[] = "retarget_metrics";
 
@@ -108,7 +116,7 @@ HumanLoader MakeHumanLoader(const JobConfig& job, const StageRegistry& registry,
 
 EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registries,
                     std::ostream* log) {
-  const EvalConfig config = LoadEvalConfig(options.config_file);
+  const EvalConfig config = LoadEvalConfig(options.config_file, options.overrides);
   Diagnostics d(config.file);
   std::vector<Diagnostic> job_problems;  // from the variants' own files
 
@@ -212,8 +220,7 @@ EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registr
   }
   EvalDescription description;
   description.name = config.name;
-  description.command =
-      options.command.empty() ? "ikeer eval " + options.config_file : options.command;
+  description.command = options.command.empty() ? EvalCommand(options) : options.command;
   description.corpus = config.corpus.path;
   description.threads = threads;
   for (const PreparedVariant& v : variants) {
@@ -223,8 +230,8 @@ EvalSummary RunEval(const EvalOptions& options, const RegistriesFactory& registr
   const RunLayout layout{out};
   summary.json_path = (layout.root / "eval.json").string();
   summary.markdown_path = (layout.root / "eval.md").string();
-  WriteFileAtomic(summary.json_path, EvalJson(summary.table, description).dump(2) + "\n");
-  WriteFileAtomic(summary.markdown_path, EvalMarkdown(summary.table, description));
+  io::WriteFileAtomically(summary.json_path, EvalJson(summary.table, description).dump(2) + "\n");
+  io::WriteFileAtomically(summary.markdown_path, EvalMarkdown(summary.table, description));
   ReportOptions report;
   report.output = layout.root / "report.html";
   report.extra_sections.push_back(

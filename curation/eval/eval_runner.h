@@ -33,10 +33,11 @@ namespace ikeer::curation {
 
 struct EvalOptions {
   std::string config_file;
-  std::string out_dir;   // --out (overrides output.dir)
-  int threads = -1;      // --threads (overrides threads); -1 = the evaluation file's
-  std::string progress;  // --progress for every run; empty = each job's run.progress
-  bool restart = false;  // --restart: start every variant's run over
+  std::vector<std::string> overrides;  // --set key.path=value on the evaluation file
+  std::string out_dir;                 // --out (overrides output.dir)
+  int threads = -1;                    // --threads (overrides threads); -1 = the evaluation file's
+  std::string progress;                // --progress for every run; empty = each job's run.progress
+  bool restart = false;                // --restart: start every variant's run over
   // The command written into eval.md / eval.json; empty = "ikeer eval <config_file>".
   std::string command;
 };

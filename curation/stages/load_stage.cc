@@ -7,6 +7,8 @@
 #include "io/audio_features.h"
 #include "io/beat2_corpus.h"
 #include "io/hash.h"
+#include "io/motion_resampling.h"
+#include "retarget/skeleton_map.h"
 
 namespace ikeer::curation {
 namespace {
@@ -21,7 +23,9 @@ const io::Corpus& CorpusOf(const JobResources& r) {
 class LoadStage : public Stage {
  public:
   LoadStage(const Params& p, const JobResources& r)
-      : corpus_(CorpusOf(r)), drop_missing_audio_(p.GetString("missing_audio") == "drop") {
+      : corpus_(CorpusOf(r)),
+        resources_(r),
+        drop_missing_audio_(p.GetString("missing_audio") == "drop") {
     mel_.n_fft = static_cast<int>(p.GetInt("n_fft"));
     mel_.win_length = mel_.n_fft;
     mel_.n_mels = 80;
@@ -31,18 +35,31 @@ class LoadStage : public Stage {
 
   StageResult Process(Sequence& seq) override {
     Metrics m;
+    io::SourceMotion source;
     try {
-      seq.motion = corpus_.LoadMotionAndHash(seq.ref, &seq.source_hash);
+      source = corpus_.LoadSource(seq.ref, &seq.source_hash);
+      seq.source_fps = source.fps();
+      // One rate for the whole job: the audio alignment and every metric use the output rate.
+      const double target = resources_.target_fps;
+      if (target > 0 && source.smplx) source.smplx = io::ResampleMotion(*source.smplx, target);
+      if (target > 0 && source.joints) source.joints = io::ResampleMotion(*source.joints, target);
     } catch (const io::MotionShapeError& e) {
       return StageResult::Drop("shape_mismatch", e.what());
     } catch (const Error& e) {
       return StageResult::Fail("unreadable_motion", e.what());
     }
-    const int T = seq.motion->frames();
-    const double fps = seq.motion->fps;
+    seq.source_format = corpus_.format();
+    seq.source_skeleton = source.joints && resources_.skeleton_map != nullptr
+                              ? resources_.skeleton_map->skeleton()
+                              : source.skeleton;
+    seq.motion = std::move(source.smplx);
+    seq.joints = std::move(source.joints);
+    const int T = seq.frames();
+    const double fps = seq.fps();
     m["frames"] = T;
     m["fps"] = fps;
     m["duration_s"] = T / fps;
+    if (seq.source_fps != fps) m["source_fps"] = seq.source_fps;
 
     io::Audio audio;
     std::string audio_problem;
@@ -72,12 +89,15 @@ class LoadStage : public Stage {
     seq.log_mel = io::LogMel(power);
     seq.audio_energy = io::EnergyEnvelope(power);
     StageResult r = StageResult::Keep(std::move(m));
-    if (!audio_problem.empty()) r.details = audio_problem;
+    std::string details = audio_problem;
+    for (const std::string& w : source.warnings) details += (details.empty() ? "" : "; ") + w;
+    r.details = details;
     return r;
   }
 
  private:
   const io::Corpus& corpus_;
+  const JobResources& resources_;
   const bool drop_missing_audio_;
   io::MelParams mel_;
 };
@@ -93,7 +113,9 @@ StageInfo LoadStageInfo() {
       .Double("fmin", 0.0, 0.0, 8000.0, "lowest mel band edge (Hz)")
       .Double("fmax", 8000.0, 100.0, 8000.0, "highest mel band edge (Hz)");
   StageInfo info{
-      "load", "decode motion (.npz) and audio (.wav), align them by time, compute log-mel and E_a",
+      "load",
+      "decode motion (BEAT2/AMASS .npz, BVH) and audio (.wav), resample to corpus.fps, align "
+      "them by time, compute log-mel and E_a",
       std::move(d),
       [](const Params& p, const JobResources& r) { return std::make_unique<LoadStage>(p, r); }};
   info.makes_products = {kProductMotion, kProductAudio};

@@ -1,7 +1,7 @@
 #include "retarget/stages/human_fk_stage.h"
 
 #include "curation/core/products.h"
-
+#include "curation/core/sequence_keypoints.h"
 #include "retarget/human_fk.h"
 #include "retarget/smplx_body_model.h"
 
@@ -14,22 +14,23 @@ using curation::StageResult;
 
 class HumanFkStage : public curation::Stage {
  public:
-  HumanFkStage(const Params& p, const curation::JobResources& r) : body_model_(r.body_model.get()) {
+  HumanFkStage(const Params& p, const curation::JobResources& r) : resources_(r) {
     options_.hands = p.GetBool("hands");
     options_.face = p.GetBool("face");
   }
 
   StageResult Process(Sequence& seq) override {
-    if (!seq.motion) return StageResult::Fail("no_motion", "human_fk needs the load stage first");
-    const SmplxSkeleton skeleton = SkeletonForMotion(*seq.motion, body_model_);
-    seq.human = ComputeHumanKeypoints(*seq.motion, skeleton, options_);
+    if (!seq.motion && !seq.joints) {
+      return StageResult::Fail("no_motion", "human_fk needs the load stage first");
+    }
+    seq.human = curation::SequenceKeypoints(seq, resources_, options_);
     curation::Metrics m;
-    m["body_model"] = body_model_ != nullptr ? 1 : 0;
+    m["body_model"] = seq.motion && resources_.body_model != nullptr ? 1 : 0;
     return StageResult::Keep(std::move(m));
   }
 
  private:
-  const SmplxBodyModel* body_model_;
+  const curation::JobResources& resources_;
   HumanFkOptions options_;
 };
 
@@ -40,7 +41,8 @@ curation::StageInfo HumanFkStageInfo() {
   d.Bool("hands", false, "also compute the 30 finger joints (25-54)")
       .Bool("face", false, "also compute jaw and eyes (22-24)");
   curation::StageInfo info{"human_fk",
-                           "SMPL-X forward kinematics to global joints in the robot's Z-up frame",
+                           "the human's global joints in the robot's Z-up frame: SMPL-X FK, or a "
+                           "skeleton's joint frames through the corpus's skeleton map",
                            std::move(d),
                            [](const Params& p, const curation::JobResources& r) {
                              return std::make_unique<HumanFkStage>(p, r);

@@ -194,8 +194,10 @@ class IkeerRefineStage : public curation::Stage {
     }
     RobotTrajectory start = neutral_ ? NeutralStart(targets) : seq.robot;
     if (start.contacts.rows() != T) start.contacts = contacts.contacts;
-    const Eigen::VectorXd energy =
-        seq.audio_energy.size() == T ? seq.audio_energy : Eigen::VectorXd();
+    // No audio (AMASS, BVH mocap): the energy-envelope loss has nothing to follow and is
+    // skipped (it contributes nothing when E_a is empty); the rest of the objective is unchanged.
+    const bool audio = seq.has_audio && seq.audio_energy.size() == T;
+    const Eigen::VectorXd energy = audio ? seq.audio_energy : Eigen::VectorXd();
 
     RefineInputs in{robot_.get(),    &map_,   &solver_,     &targets,
                     &start.contacts, &energy, targets.fps()};
@@ -214,7 +216,12 @@ class IkeerRefineStage : public curation::Stage {
     for (const auto& [name, c] : report.initial_cost) m["cost_" + name + "_initial"] = c;
     for (const auto& [name, c] : report.final_cost) m["cost_" + name + "_final"] = c;
     seq.robot = std::move(out);
-    return StageResult::Keep(std::move(m));
+    StageResult kept = StageResult::Keep(std::move(m));
+    if (!audio) {
+      kept.metrics["energy_envelope_skipped"] = 1;
+      kept.details = "no audio: the energy-envelope loss is skipped";
+    }
+    return kept;
   }
 
  private:

@@ -33,6 +33,9 @@ class StageHarness {
 
   const curation::StageRegistry& registry() const { return registry_; }
   const curation::JobResources& resources() const { return resources_; }
+  // For tests that give the stages a corpus, a skeleton map or a rate (stages made afterwards
+  // see them).
+  curation::JobResources& mutable_resources() { return resources_; }
 
  private:
   curation::StageRegistry registry_;

@@ -15,6 +15,12 @@ using namespace ikeer;
 cli::Action Setup(CLI::App* sub) {
   auto options = std::make_shared<curation::EvalOptions>();
   sub->add_option("config", options->config_file, "evaluation file (YAML)")->required();
+  sub->add_option("--set", options->overrides,
+                  "override a key of the evaluation file, e.g. --set corpus.path=/data/cmu "
+                  "(repeatable; validated like the file)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
   sub->add_option("--out,-o", options->out_dir, "output folder (overrides output.dir)");
   sub->add_option("--threads,-j", options->threads,
                   "worker threads of each run (0 = all cores; overrides threads)");

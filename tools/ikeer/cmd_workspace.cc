@@ -40,6 +40,7 @@
 #include "curation/stages/builtin_stages.h"
 #include "curation/svg_chart.h"
 #include "filters/reachability_map.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/hash.h"
 #include "retarget/keypoint_map.h"
@@ -477,9 +478,9 @@ int Run(const Args& args) {
       {"frames_any_outside", any},
       {"fraction_any_outside", human.frames > 0 ? static_cast<double>(any) / human.frames : 0.0},
       {"effectors", effector_rows}};
-  curation::WriteFileAtomic(dir / "workspace.svg",
-                            RenderSvg(*maps, setup.keypoints, human, inside, fraction));
-  curation::WriteFileAtomic(dir / "workspace.json", summary.dump(2) + "\n");
+  io::WriteFileAtomically(dir / "workspace.svg",
+                          RenderSvg(*maps, setup.keypoints, human, inside, fraction));
+  io::WriteFileAtomically(dir / "workspace.json", summary.dump(2) + "\n");
 
   for (size_t e = 0; e < keypoints.size(); ++e) {
     std::cout << "  " << setup.keypoints[e] << " (" << effectors[e]

@@ -1,0 +1,111 @@
+#include "retarget/joint_motion_keypoints.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "io/error.h"
+#include "retarget/frame_conversion.h"
+
+namespace ikeer::retarget {
+namespace {
+
+namespace sj = smplx_joint;
+
+// The joint whose rest bone direction defines C_j (see the header), or -1 for C = I. A wrist
+// is handled by its caller (it copies its elbow's).
+int LimbChild(int j) {
+  switch (j) {
+    case sj::kLeftCollar:
+      return sj::kLeftShoulder;
+    case sj::kRightCollar:
+      return sj::kRightShoulder;
+    case sj::kLeftShoulder:
+      return sj::kLeftElbow;
+    case sj::kRightShoulder:
+      return sj::kRightElbow;
+    case sj::kLeftElbow:
+      return sj::kLeftWrist;
+    case sj::kRightElbow:
+      return sj::kRightWrist;
+    case sj::kLeftHip:
+      return sj::kLeftKnee;
+    case sj::kRightHip:
+      return sj::kRightKnee;
+    case sj::kLeftKnee:
+      return sj::kLeftAnkle;
+    case sj::kRightKnee:
+      return sj::kRightAnkle;
+    default:
+      return -1;
+  }
+}
+
+std::vector<int> BodyJoints() {
+  std::vector<int> v(kSmplxNumBodyJoints);
+  for (int j = 0; j < kSmplxNumBodyJoints; ++j) v[j] = j;
+  return v;
+}
+
+}  // namespace
+
+SmplxSkeleton MappedRestSkeleton(const io::JointMotion& motion, const std::vector<int>& source_of,
+                                 const std::string& source) {
+  const SmplxSkeleton& neutral = SmplxSkeleton::Neutral();
+  SmplxSkeleton::RestJoints J_S;
+  for (int j = 0; j < kSmplxNumJoints; ++j) {
+    if (j < static_cast<int>(source_of.size()) && source_of[j] >= 0) {
+      J_S[j] = RobotToSmplxPosition(motion.rest_p_WJ[static_cast<size_t>(source_of[j])]);
+    } else {
+      J_S[j] = J_S[SmplxParent(j)] + neutral.rest_offset(j);
+    }
+  }
+  return SmplxSkeleton(J_S, "rest pose of " + source);
+}
+
+HumanKeypoints MapJointMotion(const io::JointMotion& motion, const SkeletonMap& map,
+                              const std::string& source) {
+  const std::vector<int> body = BodyJoints();
+  const std::vector<int> src = map.Resolve(motion.names, body, source);
+  if (motion.rest_p_WJ.size() != motion.names.size()) {
+    throw Error(source +
+                ": the motion has no rest pose (needed to relate its joint "
+                "orientations to SMPL-X's)");
+  }
+  if (!(motion.fps > 0) || !std::isfinite(motion.fps)) {
+    throw Error(source + ": frame rate " + std::to_string(motion.fps) + " is not a rate");
+  }
+  const SmplxSkeleton skeleton = MappedRestSkeleton(motion, src, source);
+
+  // C_j in W: the SMPL-X neutral rest bone of j turned onto the source's.
+  const SmplxSkeleton& neutral = SmplxSkeleton::Neutral();
+  std::vector<Eigen::Matrix3d> C(kSmplxNumBodyJoints, Eigen::Matrix3d::Identity());
+  for (int j = 0; j < kSmplxNumBodyJoints; ++j) {
+    const int c = LimbChild(j);
+    if (c < 0) continue;
+    const Eigen::Vector3d d_smplx = SmplxToRobotPosition(neutral.rest_offset(c));
+    const Eigen::Vector3d d_source = motion.rest_p_WJ[static_cast<size_t>(src[c])] -
+                                     motion.rest_p_WJ[static_cast<size_t>(src[j])];
+    if (d_smplx.norm() < 1e-6 || d_source.norm() < 1e-6) continue;  // no bone: nothing to turn
+    C[j] = Eigen::Quaterniond::FromTwoVectors(d_smplx, d_source).toRotationMatrix();
+  }
+  C[sj::kLeftWrist] = C[sj::kLeftElbow];
+  C[sj::kRightWrist] = C[sj::kRightElbow];
+
+  HumanKeypoints out(motion.fps, motion.num_frames, skeleton, body);
+  for (int t = 0; t < motion.num_frames; ++t) {
+    for (int j : body) {
+      const int s = src[j];
+      const Eigen::Vector3d& p = motion.position(t, s);
+      const Eigen::Matrix3d& R = motion.orientation(t, s);
+      if (!p.allFinite() || !R.allFinite()) {
+        throw Error(source + ": joint '" + motion.names[s] + "' is not finite at frame " +
+                    std::to_string(t));
+      }
+      out.mutable_position(t, j) = p;
+      out.mutable_orientation(t, j) = R * C[j];
+    }
+  }
+  return out;
+}
+
+}  // namespace ikeer::retarget
