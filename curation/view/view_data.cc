@@ -18,34 +18,13 @@
 #include "retarget/metrics/energy_ncc.h"
 #include "retarget/metrics/metric_point_sets.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/smplx_skeleton.h"
 
 namespace ikeer::curation::view {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// Link frames the page marks on request; the first name the model has wins.
-int AddMarker(const retarget::RobotModel& model, ViewRobot* robot,
-              std::initializer_list<const char*> names) {
-  for (const char* name : names) {
-    if (!model.HasFrame(name)) continue;
-    const int frame = model.FrameIndex(name);
-    for (size_t i = 0; i < robot->frames.size(); ++i) {
-      if (robot->frames[i] == frame) return static_cast<int>(i);
-    }
-    robot->frames.push_back(frame);
-    robot->links.push_back(name);
-    return static_cast<int>(robot->frames.size() - 1);
-  }
-  return -1;
-}
-
-void AddMarkers(const retarget::RobotModel& model, ViewRobot* robot) {
-  robot->marker_pelvis = AddMarker(model, robot, {model.root_link().c_str()});
-  robot->marker_left_hand = AddMarker(model, robot, {"left_rubber_hand", "left_wrist_yaw_link"});
-  robot->marker_right_hand = AddMarker(model, robot, {"right_rubber_hand", "right_wrist_yaw_link"});
-}
 
 int LinkSlot(const retarget::RobotModel& model, ViewRobot* robot, const std::string& link) {
   const int frame = model.FrameIndex(link);
@@ -55,6 +34,11 @@ int LinkSlot(const retarget::RobotModel& model, ViewRobot* robot, const std::str
   robot->frames.push_back(frame);
   robot->links.push_back(link);
   return static_cast<int>(robot->frames.size() - 1);
+}
+
+// The root link's origin marks the pelvis until a keypoint map says better.
+void AddRootMarker(const retarget::RobotModel& model, ViewRobot* robot) {
+  robot->marker_pelvis = {LinkSlot(model, robot, model.root_link()), Eigen::Vector3f::Zero()};
 }
 
 const json& Field(const json& obj, const char* key) {
@@ -156,7 +140,7 @@ ViewRobot RobotFromMeshes(const retarget::RobotModel& model, const fs::path& dir
   if (robot.parts.empty()) {
     throw Error(dir.string() + ": no STL file named after a link of robot " + model.name());
   }
-  AddMarkers(model, &robot);
+  AddRootMarker(model, &robot);
   return robot;
 }
 
@@ -175,8 +159,26 @@ ViewRobot RobotFromCapsules(const retarget::RobotModel& model,
     part.radius = static_cast<float>(c.radius);
     robot.parts.push_back(part);
   }
-  AddMarkers(model, &robot);
+  AddRootMarker(model, &robot);
   return robot;
+}
+
+void AddKeypointMarkers(const retarget::RobotModel& model, const retarget::KeypointMap& map,
+                        ViewRobot* robot) {
+  const std::pair<const char*, ViewRobot::Marker*> wanted[] = {
+      {"pelvis", &robot->marker_pelvis},
+      {"left_wrist", &robot->marker_left_hand},
+      {"right_wrist", &robot->marker_right_hand}};
+  for (const auto& [joint, marker] : wanted) {
+    const int j = retarget::SmplxJointIndex(joint);
+    for (const retarget::Keypoint& k : map.keypoints()) {
+      if (k.human_joint != j) continue;
+      // The tracked point is given in its body's frame, which is the body's own link frame.
+      const std::string& link = model.bodies().at(static_cast<size_t>(k.body)).link;
+      *marker = {LinkSlot(model, robot, link), k.p_BP.cast<float>()};
+      break;
+    }
+  }
 }
 
 std::vector<std::pair<const json*, const json*>> ManifestSamples(

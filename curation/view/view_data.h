@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "curation/view/stl_mesh.h"
+#include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
 
@@ -43,9 +44,15 @@ struct ViewRobot {
   // The points whose speeds make the motion energy E_m (the keypoint map's `energy` set, as
   // (body, p_BP)); empty: every drawn link's origin (a view without the job's map).
   std::vector<std::pair<int, Eigen::Vector3d>> energy_points;
-  // Links whose origins the page marks with colour-coded spheres on request (tests, checks):
-  // indices into links.
-  int marker_pelvis = -1, marker_left_hand = -1, marker_right_hand = -1;
+  // Points the page marks with colour-coded spheres on request (tests, checks): a drawn link
+  // (index into links, -1 = no marker) and the point in its frame. By default the pelvis marker
+  // is the root link's origin and the hands have none; AddKeypointMarkers puts them where the
+  // job's keypoint map tracks the human pelvis and wrists, so no robot's link names are needed.
+  struct Marker {
+    int link = -1;
+    Eigen::Vector3f p_FM = Eigen::Vector3f::Zero();
+  };
+  Marker marker_pelvis, marker_left_hand, marker_right_hand;
 };
 
 // A capsule in a body's frame (filters/collision_model.h gives them so; the caller converts).
@@ -64,6 +71,13 @@ ViewRobot RobotFromMeshes(const retarget::RobotModel& model, const std::filesyst
 // The drawn robot from capsules (the project's self-collision geometry).
 ViewRobot RobotFromCapsules(const retarget::RobotModel& model,
                             const std::vector<BodyCapsule>& capsules, const std::string& source);
+
+// Sets the markers to the tracked points of the keypoints of `map` whose SMPL-X joints are the
+// pelvis, the left and the right wrist (the H1's forearm ends, the G1's and T1's wrists); a map
+// without such a keypoint leaves that marker as it was. Adds the points' links to the drawn
+// links when they are not drawn yet.
+void AddKeypointMarkers(const retarget::RobotModel& model, const retarget::KeypointMap& map,
+                        ViewRobot* robot);
 
 // A per-frame series of the timeline.
 struct ViewSeries {

@@ -72,15 +72,14 @@ json RobotJson(const ViewRobot& r) {
                       {"positions", B64(r.meshes[m].positions)},
                       {"indices", B64(r.meshes[m].indices)}});
   }
-  return {{"name", r.name},
-          {"geometry", r.geometry},
-          {"links", r.links},
-          {"parts", parts},
-          {"meshes", meshes},
-          {"markers",
-           {{"pelvis", r.marker_pelvis},
-            {"left_hand", r.marker_left_hand},
-            {"right_hand", r.marker_right_hand}}}};
+  json markers = json::object();
+  for (const auto& [name, m] :
+       {std::pair{"pelvis", &r.marker_pelvis}, std::pair{"left_hand", &r.marker_left_hand},
+        std::pair{"right_hand", &r.marker_right_hand}}) {
+    if (m->link >= 0) markers[name] = {{"link", m->link}, {"p", Vec(m->p_FM)}};
+  }
+  return {{"name", r.name}, {"geometry", r.geometry}, {"links", r.links},
+          {"parts", parts}, {"meshes", meshes},       {"markers", markers}};
 }
 
 json ListingJson(const ViewSample& s, int data_index) {

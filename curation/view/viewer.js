@@ -106,18 +106,24 @@
   }
   scene.add(robot);
 
-  // Marker spheres at the origins of the pelvis and hand links: pure colours, drawn on top.
+  // Marker spheres at the points the keypoint map tracks the human pelvis and wrists with (a
+  // drawn link and the point in its frame): pure colours, drawn on top.
   const markerColours = { pelvis: 0xff0000, left_hand: 0x00ff00, right_hand: 0x0000ff };
   const markers = new THREE.Group();
+  // World position of marker `info` ({link, p}) at the current pose.
+  function markerPosition(info, out) {
+    const l = links[info.link];
+    return out.set(info.p[0], info.p[1], info.p[2]).applyQuaternion(l.quaternion).add(l.position);
+  }
   for (const [name, colour] of Object.entries(markerColours)) {
-    const index = robotInfo.markers[name];
-    if (index === undefined || index < 0) continue;
+    const info = robotInfo.markers[name];
+    if (info === undefined || info.link < 0) continue;
     const m = new THREE.Mesh(
       new THREE.SphereBufferGeometry(0.035, 24, 16),
       new THREE.MeshBasicMaterial({ color: colour, depthTest: false, depthWrite: false })
     );
     m.renderOrder = 1000;
-    m.userData.link = index;
+    m.userData.info = info;
     m.userData.name = name;
     markers.add(m);
   }
@@ -169,7 +175,7 @@
       links[l].position.set(p[o], p[o + 1], p[o + 2]);
       links[l].quaternion.set(p[o + 3], p[o + 4], p[o + 5], p[o + 6]);
     }
-    for (const m of markers.children) m.position.copy(links[m.userData.link].position);
+    for (const m of markers.children) markerPosition(m.userData.info, m.position);
     if (sample.human) {
       const K = sample.human.names.length;
       const h = sample.human.positions;
@@ -189,7 +195,7 @@
       seg.needsUpdate = true;
     }
     human.visible = !!sample.human && humanMode !== 'off' && !markers.visible;
-    const pelvis = links[robotInfo.markers.pelvis].position;
+    const pelvis = markerPosition(robotInfo.markers.pelvis, new THREE.Vector3());
     if ($('follow').checked) {
       const d = new THREE.Vector3(pelvis.x - lastPelvis.x, pelvis.y - lastPelvis.y, 0);
       camera.position.add(d);
@@ -217,7 +223,7 @@
   }
 
   function resetCamera() {
-    const pelvis = links[robotInfo.markers.pelvis].position;
+    const pelvis = markerPosition(robotInfo.markers.pelvis, new THREE.Vector3());
     target.set(pelvis.x, pelvis.y + (humanMode === 'beside' ? 0.45 : 0), 0.75);
     controls.target.copy(target);
     camera.position.set(target.x + 2.6, target.y + 1.7, target.z + 0.55);
@@ -678,7 +684,9 @@
       dpr: window.devicePixelRatio || 1,
     };
   };
-  api.markerLinks = () => robotInfo.markers;
+  // {name: {link: <URDF link name>, p: [x, y, z] in that link's frame}} of every marker.
+  api.markerLinks = () =>
+    Object.fromEntries(Object.entries(robotInfo.markers).map(([n, m]) => [n, { link: robotInfo.links[m.link], p: m.p }]));
 
   buildPicker();
   resize();

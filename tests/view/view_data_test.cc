@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -17,7 +18,9 @@
 #include "curation/view/view_page.h"
 #include "io/audio.h"
 #include "io/error.h"
+#include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
+#include "retarget/robot_kinematics.h"
 
 namespace ikeer::curation::view {
 namespace {
@@ -158,14 +161,66 @@ TEST(ViewDataTest, G1MeshFolderMapsOntoTheProjectsLinks) {
   EXPECT_TRUE(has("pelvis.STL", "pelvis"));
   EXPECT_TRUE(has("pelvis_contour_link.STL", "pelvis_contour_link"));
   EXPECT_TRUE(has("head_link.STL", "head_link"));  // binary although it starts with "solid"
-  EXPECT_GE(robot.marker_pelvis, 0);
-  EXPECT_EQ(robot.links[robot.marker_left_hand], "left_rubber_hand");
-  EXPECT_EQ(robot.links[robot.marker_right_hand], "right_rubber_hand");
+  ASSERT_GE(robot.marker_pelvis.link, 0);
+  EXPECT_EQ(robot.links[robot.marker_pelvis.link], "pelvis");  // the root link until a map says
+  EXPECT_EQ(robot.marker_left_hand.link, -1);                  // no map, no hand markers
   // head_link.STL: 932784 bytes = 84 + 50 x 18654 triangles.
   const TriangleMesh head = ReadStl(meshes / "head_link.STL");
   EXPECT_EQ(head.num_triangles(), (932784 - 84) / 50);
   EXPECT_THAT(ErrorOf([&] { RobotFromMeshes(g1.model, SourceDir() / "configs"); }),
               HasSubstr("no STL file named after a link"));
+}
+
+// The markers sit where each robot's keypoint map tracks the human pelvis and wrists: for the
+// H1, which has no wrists, the end of the forearm (robot.yaml's hand_center point, 0.17 m along
+// the elbow link), for the G1 and T1 their wrist links. Checked against the model's own FK of
+// those points at a random configuration (the marker is a link pose and an offset).
+TEST(ViewDataTest, MarkersAreWhereTheKeypointMapTracksThePelvisAndWrists) {
+  struct Case {
+    const char* robot;
+    const char* map;
+    const char* left_link;   // the body link carrying the left-wrist keypoint's point
+    const char* left_point;  // what the map names (a URDF link or a robot.yaml point)
+    const char* right_point;
+  };
+  for (const Case& c : {Case{"unitree_h1", "h1_smplx.yaml", "left_elbow_link", "left_hand_center",
+                             "right_hand_center"},
+                        Case{"unitree_g1_29dof", "g1_smplx.yaml", "left_wrist_yaw_link",
+                             "left_wrist_yaw_link", "right_wrist_yaw_link"},
+                        Case{"booster_t1", "t1_smplx.yaml", "AL6", "AL6", "AR6"}}) {
+    SCOPED_TRACE(c.robot);
+    const retarget::RobotDescription robot =
+        retarget::LoadRobotDescription(SourceDir() / "configs" / "robots" / c.robot / "robot.yaml");
+    const retarget::RobotModel& model = robot.model;
+    const retarget::KeypointMap map =
+        retarget::KeypointMap::Load(SourceDir() / "configs" / "keypoint_maps" / c.map, robot);
+    ViewRobot view = RobotFromCapsules(model, {}, "none");
+    AddKeypointMarkers(model, map, &view);
+    ASSERT_GE(view.marker_left_hand.link, 0);
+    ASSERT_GE(view.marker_right_hand.link, 0);
+    EXPECT_EQ(view.links[view.marker_left_hand.link], c.left_link);
+
+    std::srand(11);
+    const Eigen::VectorXd q = Eigen::VectorXd::Random(model.num_q());
+    const Eigen::Vector3d p_WR(0.3, -0.2, 0.9);
+    const Eigen::Matrix3d R_WR =
+        Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
+    retarget::RobotData<double> data(model);
+    retarget::ForwardKinematics(model, p_WR, R_WR, q, &data);
+    const auto marker_W = [&](const ViewRobot::Marker& m) -> Eigen::Vector3d {
+      const retarget::Pose<double> X_WF =
+          retarget::FramePose(model, data, view.frames[static_cast<size_t>(m.link)]);
+      return X_WF.p + X_WF.R * m.p_FM.cast<double>();
+    };
+    const auto named_W = [&](const std::string& name) -> Eigen::Vector3d {
+      if (model.HasPoint(name)) return data.p_WP[model.PointIndex(name)];
+      return retarget::FramePose(model, data, model.FrameIndex(name)).p;
+    };
+    EXPECT_LT((marker_W(view.marker_left_hand) - named_W(c.left_point)).norm(), 1e-6);
+    const retarget::Keypoint& root = map.keypoint(map.root());
+    EXPECT_LT((marker_W(view.marker_pelvis) - named_W(root.robot)).norm(), 1e-6);
+    EXPECT_LT((marker_W(view.marker_right_hand) - named_W(c.right_point)).norm(), 1e-6);
+  }
 }
 
 }  // namespace

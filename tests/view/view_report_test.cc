@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +17,8 @@
 #include "common/test_util.h"
 #include "io/audio.h"
 #include "io/npy.h"
+#include "retarget/robot_description.h"
+#include "retarget/robot_kinematics.h"
 
 namespace ikeer {
 namespace {
@@ -91,7 +94,7 @@ TEST(ViewPageTest, EmbedsEverySampleWithItsPosesSpeechHumanAndCuts) {
   ASSERT_EQ(run["samples"].size(), shards.size());
   ASSERT_EQ(shards.size(), 6u);  // 3 sequences x 2 pieces
   const json& links = run["robot"]["links"];
-  const int pelvis = run["robot"]["markers"]["pelvis"];
+  const int pelvis = run["robot"]["markers"]["pelvis"]["link"];
   EXPECT_EQ(links[pelvis], "pelvis");
   for (const json& listing : run["samples"]) {
     const std::string key = listing["key"];
@@ -170,6 +173,78 @@ TEST(ViewPageTest, RunReportLinksToTheViewAndPlotsFewSequencesOverTime) {
   // Few samples: metric values per sample, no one-bar histograms.
   EXPECT_THAT(html, HasSubstr("<table class=\"values\">"));
   EXPECT_EQ(html.find("<rect class=\"bin\""), std::string::npos);
+}
+
+// A view of an H1 run marks the H1's own points: the markers come from the job's keypoint map
+// (the keypoints tracking the human pelvis and wrists), not from any robot's link names. The
+// H1 has no wrists, so the hand markers are its forearm ends (robot.yaml's hand_center points
+// on the elbow links); the page's marker (drawn link pose + offset) is compared with the H1's
+// FK of that point from the shard's root pose and joint angles.
+TEST(ViewPageTest, AnH1RunsMarkersAreOnTheH1sLinks) {
+  static ScratchDir dir("view-h1");
+  const fs::path g1_job = WriteTestJob(dir.path(), DemoCorpus(3, 12, 7),
+                                       "  - stage: load\n"
+                                       "  - stage: human_fk\n"
+                                       "  - stage: synthetic_retarget\n"
+                                       "    params: {joints: 19}\n");
+  const fs::path robots = SourceDir() / "configs" / "robots";
+  std::string text = ReadTextFile(g1_job);
+  const std::string g1 = (robots / "unitree_g1_29dof" / "robot.yaml").string();
+  ASSERT_NE(text.find(g1), std::string::npos);
+  text.replace(text.find(g1), g1.size(), (robots / "unitree_h1" / "robot.yaml").string());
+  text += "retarget: {keypoint_map: " +
+          (SourceDir() / "configs" / "keypoint_maps" / "h1_smplx.yaml").string() + "}\n";
+  const fs::path job = dir / "h1.yaml";
+  WriteTextFile(job, text);
+  CommandResult r = RunIkeer("run " + job.string() + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunIkeer("view " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string page = ReadTextFile(dir / "out" / "view.html");
+  const json run = ScriptJson(page, "ikeer-run");
+  ASSERT_TRUE(run.is_object());
+  EXPECT_EQ(run["robot"]["name"], "unitree_h1");
+  const json& links = run["robot"]["links"];
+  const json& markers = run["robot"]["markers"];
+  ASSERT_TRUE(markers.contains("left_hand") && markers.contains("right_hand")) << markers;
+  EXPECT_EQ(links[markers["pelvis"]["link"].get<int>()], "pelvis");
+  EXPECT_EQ(links[markers["left_hand"]["link"].get<int>()], "left_elbow_link");
+  EXPECT_EQ(links[markers["right_hand"]["link"].get<int>()], "right_elbow_link");
+  EXPECT_EQ(page.find("rubber_hand"), std::string::npos);
+  EXPECT_EQ(page.find("wrist_yaw"), std::string::npos);
+
+  const retarget::RobotDescription h1 =
+      retarget::LoadRobotDescription(robots / "unitree_h1" / "robot.yaml");
+  const retarget::RobotModel& model = h1.model;
+  const SampleSet shards = ReadAllSamples(dir / "out");
+  ASSERT_FALSE(shards.empty());
+  const json& listing = run["samples"][0];
+  const json s = ScriptJson(page, listing["data"]);
+  ASSERT_TRUE(s.is_object());
+  const auto& members = shards.at(listing["key"].get<std::string>());
+  const std::vector<double> p = io::ParseNpy(members.at("root_pos.npy"), "p").ToDoubles();
+  const std::vector<double> quat = io::ParseNpy(members.at("root_quat.npy"), "q").ToDoubles();
+  const std::vector<double> dof = io::ParseNpy(members.at("dof.npy"), "dof").ToDoubles();
+  const int T = s["frames"];
+  const std::vector<float> poses = Floats(s["poses"]);
+  retarget::RobotData<double> data(model);
+  for (int t = 0; t < T; t += 53) {
+    const Eigen::Quaterniond q_WR(quat[4 * t + 3], quat[4 * t], quat[4 * t + 1], quat[4 * t + 2]);
+    const Eigen::Map<const Eigen::VectorXd> q(&dof[static_cast<size_t>(t) * model.num_q()],
+                                              model.num_q());
+    retarget::ForwardKinematics(model, Eigen::Vector3d(p[3 * t], p[3 * t + 1], p[3 * t + 2]),
+                                q_WR.normalized().toRotationMatrix(), q, &data);
+    for (const char* side : {"left", "right"}) {
+      const json& m = markers[std::string(side) + "_hand"];
+      const float* o = &poses[(static_cast<size_t>(t) * links.size() + m["link"].get<int>()) * 7];
+      const Eigen::Quaterniond q_WF(o[6], o[3], o[4], o[5]);
+      const Eigen::Vector3d p_FM(m["p"][0], m["p"][1], m["p"][2]);
+      const Eigen::Vector3d p_WM = Eigen::Vector3d(o[0], o[1], o[2]) + q_WF * p_FM;
+      const Eigen::Vector3d expected =
+          data.p_WP[model.PointIndex(std::string(side) + "_hand_center")];
+      EXPECT_LT((p_WM - expected).norm(), 1e-5) << side << " frame " << t;
+    }
+  }
 }
 
 TEST(ViewPageTest, BadInputsAreNamed) {

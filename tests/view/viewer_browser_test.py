@@ -87,7 +87,8 @@ class Urdf:
             self.joints[j.find("child").get("link")] = (
                 j.find("parent").get("link"), j.get("name"), j.get("type"), np.array(xyz), rpy(*r), axis)
 
-    def link_position(self, link, p_WR, R_WR, q_by_name):
+    def link_position(self, link, p_WR, R_WR, q_by_name, p_FM=(0, 0, 0)):
+        """World position of point p_FM of `link` (its origin by default)."""
         chain = []
         while link in self.joints:
             chain.append(self.joints[link])
@@ -98,7 +99,7 @@ class Urdf:
             R = R @ R_o
             if kind in ("revolute", "continuous"):
                 R = R @ axis_angle(axis, q_by_name[name])
-        return p
+        return p + R @ np.asarray(p_FM, float)
 
 
 def quat_xyzw_to_matrix(x, y, z, w):
@@ -203,19 +204,23 @@ def cmd_browser(a):
         # Where FK puts the pelvis and hands, against where the markers are drawn.
         urdf = Urdf(os.path.join(a.source, "configs", "robots", "unitree_g1_29dof", "g1_29dof.urdf"))
         names = sample["meta"]["joint_names"]
-        links = {"pelvis": ((255, 0, 0), "pelvis"), "left_hand": ((0, 255, 0), "left_rubber_hand"),
-                 "right_hand": ((0, 0, 255), "right_rubber_hand")}
+        # The markers are where the job's keypoint map tracks the human pelvis and wrists (a link
+        # and a point in it; the G1's wrist keypoints are its wrist_yaw links' origins).
+        where = b.evaluate("ikeerView.markerLinks()")
+        check(where["left_hand"]["link"] == "left_wrist_yaw_link", "left hand marker on the G1's wrist keypoint link")
+        colours = {"pelvis": (255, 0, 0), "left_hand": (0, 255, 0), "right_hand": (0, 0, 255)}
+        links = {m: (colours[m], where[m]["link"], where[m]["p"]) for m in colours}
         for t in (T // 3, (2 * T) // 3):
             p_WR = sample["root_pos.npy"][t].astype(float)
             R_WR = quat_xyzw_to_matrix(*sample["root_quat.npy"][t].astype(float))
             q = dict(zip(names, sample["dof.npy"][t].astype(float)))
             b.evaluate("ikeerView.setHuman('off'); ikeerView.setFrame(%d)" % t)
-            for marker, (colour, link) in links.items():
+            for marker, (colour, link, p_FM) in links.items():
                 b.evaluate("ikeerView.setMarkers(true, '%s')" % marker)
                 cam = b.evaluate("ikeerView.camera()")
                 img = load_png(b.screenshot(os.path.join(a.work, "marker_%s_%d.png" % (marker, t))))
                 found, n = blob_centre(img, colour, cam["canvas"])
-                expected = project(cam, urdf.link_position(link, p_WR, R_WR, q))
+                expected = project(cam, urdf.link_position(link, p_WR, R_WR, q, p_FM))
                 if found is None:
                     check(False, "frame %d: %s marker visible (%d px)" % (t, marker, n))
                     continue

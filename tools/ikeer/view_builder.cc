@@ -234,12 +234,14 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
         curation::view::RobotFromCapsules(model, capsules, collision->path().filename().string());
   }
 
-  // E_m from the points the metrics and the energy-envelope loss use (the map's energy set).
+  // E_m from the points the metrics and the energy-envelope loss use (the map's energy set);
+  // the markers where the map tracks the human pelvis and wrists.
   {
     const retarget::KeypointMap& map = job->job.resources.retarget->map;
     for (const int k : retarget::LoadMetricPointSets(map, robot).energy) {
       view.robot.energy_points.emplace_back(map.keypoint(k).body, map.keypoint(k).p_BP);
     }
+    curation::view::AddKeypointMarkers(model, map, &view.robot);
   }
 
   const auto listed = curation::view::ManifestSamples(inputs.manifest);
