@@ -203,15 +203,14 @@ BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
       std::vector<int> sole = foot.contact_points;
       if (sole.empty()) sole = {foot.toe, foot.heel};
       const int column = foot.name == "left" ? 0 : foot.name == "right" ? 1 : -1;
-      bool in_contact = false;
-      if (labelled && column >= 0) {
-        in_contact = traj.contacts(t, column) > 0.5;
-      } else {
-        double lowest = std::numeric_limits<double>::infinity();
-        for (int pt : sole) lowest = std::min(lowest, data.p_WP[pt].z());
-        in_contact = lowest < contact_height_m;
-      }
-      if (!in_contact) continue;
+      // A foot the retargeting put in contact supports; so does one it left free that is on
+      // the floor anyway (a robot that could not lift the foot the human lifted still stands
+      // on it: the H1's narrow soles and wide stance make that single-foot polygon miss a
+      // CoM that the two feet really hold).
+      double lowest = std::numeric_limits<double>::infinity();
+      for (int pt : sole) lowest = std::min(lowest, data.p_WP[pt].z());
+      const bool labelled_contact = labelled && column >= 0 && traj.contacts(t, column) > 0.5;
+      if (!labelled_contact && !(lowest < contact_height_m)) continue;
       for (int pt : sole) support.push_back(data.p_WP[pt].head<2>());
     }
     if (support.empty()) continue;

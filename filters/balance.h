@@ -72,10 +72,11 @@ double SignedDistanceToConvexPolygon(const std::vector<Eigen::Vector2d>& hull,
 // Balance of a trajectory, per frame: how far the ZMP and the CoM's ground projection lie outside
 // the support polygon (SignedDistanceToConvexPolygon; NaN on frames with no foot in contact,
 // +inf when no contact force can exist). Support feet: the feet the retargeting solved in
-// contact (traj.contacts, column 0 the foot named "left", 1 "right"); a foot without a column,
-// or every foot when the trajectory has no contact labels, by whether its lowest sole contact
-// point is below contact_height_m. The polygon is the convex hull of the support feet's
-// contact points (robot.yaml contact_points), projected on the floor z = 0.
+// contact (traj.contacts, column 0 the foot named "left", 1 "right") and every other foot
+// whose lowest sole contact point is below contact_height_m (on the floor, so it bears weight
+// whatever the labels say; without labels this height test alone decides). The polygon is the
+// convex hull of the support feet's contact points (robot.yaml contact_points), projected on
+// the floor z = 0.
 struct BalanceTrace {
   std::vector<double> zmp_outside, com_outside;  // T each (m)
   int support_frames = 0;                        // frames with a foot in contact

@@ -188,7 +188,7 @@ class RobotAttributesStage : public curation::Stage {
     p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
     p_target.reserve(p_robot.capacity());
     Eigen::MatrixXd feet(T, 3 * static_cast<Eigen::Index>(foot_points_.size()));
-    // Balance (filters/balance.h): support feet from the retargeting's contact labels.
+    // Balance (filters/balance.h): support feet from the contact labels and the floor.
     const BalanceTrace balance = MeasureBalance(*robot_, traj, contact_height_);
 
     retarget::RobotData<double> data(model);
@@ -394,13 +394,13 @@ curation::StageInfo RobotAttributesStageInfo() {
       .Double("skating_height_m", retarget::kSkatingHeightThreshold, 1e-5, 0.1,
               "a foot point is on the ground below this height for skating (PHUMA: 2.5 mm)")
       .Double("contact_height_m", retarget::kSkatingHeightThreshold, 1e-5, 0.5,
-              "only for a trajectory without contact labels from the retargeting: a foot "
-              "bears weight when its lowest sole contact point is below this height (m; "
-              "PHUMA's robot-foot contact band, 2.5 mm)")
+              "balance: besides the feet the retargeting put in contact, a foot bears weight "
+              "when its lowest sole contact point is below this height (m; PHUMA's robot-foot "
+              "contact band, 2.5 mm)")
       .String("balance_model", "zmp",
               "zmp: the zero-moment point of the whole-body dynamics (CoM acceleration, "
               "centroidal angular momentum rate) must stay in the support polygon of the feet "
-              "the retargeting put in contact; static: the CoM ground projection must",
+              "in contact (labelled or on the floor); static: the CoM ground projection must",
               {"zmp", "static"})
       .Double("balance_margin_m", 0.1, 0.0, 10.0,
               "the ZMP (static: the CoM projection) farther than this outside the support "

@@ -26,8 +26,9 @@
 //   skating          skating velocity of the robot's toe and heel points (motion_metrics.h,
 //                    PHUMA's definition with skating_height_m) > max_skating_mps. NaN (the feet
 //                    never touch the floor) is not a failure. Whole sequence.
-//   balance          on the frames where a robot foot is in contact (its lowest sole contact
-//                    point below contact_height_m), the ground projection of the whole-body CoM
+//   balance          on the frames where a robot foot is in contact (the retargeting's contact
+//                    labels, or its lowest sole contact point below contact_height_m), the ZMP
+//                    (balance_model static: the ground projection of the whole-body CoM)
 //                    lies more than balance_margin_m outside the support polygon (convex hull
 //                    of the contact points of the feet in contact, filters/balance.h) for at
 //                    least balance_min_s in a row (KungfuBot's rule, with the support polygon

@@ -228,5 +228,43 @@ TEST(MeasureBalanceTest, SupportFeetComeFromTheContactLabels) {
   EXPECT_GT(left.zmp_outside_max(), 0.03);
 }
 
+// A foot on the floor bears weight whatever the labels say: the H1 (soles 3 cm wide, feet
+// 0.4 m apart) standing still on both feet while the labels (the human's) have lifted the right
+// foot. Judged on the labelled left foot alone, its CoM between the feet is ~0.2 m outside the
+// polygon (a balance drop for a robot that is standing); with the right foot's sole on the floor
+// counted, it is inside the two-foot polygon. 5 mm above the floor only the label counts.
+TEST(MeasureBalanceTest, AFootOnTheFloorSupportsWhateverTheLabels) {
+  const retarget::RobotDescription h1 =
+      retarget::LoadRobotDescription(testing::SourceDir() / "configs/robots/unitree_h1/robot.yaml");
+  const RobotModel& model = h1.model;
+  RobotTrajectory traj = Sampled(10, 30.0, model.num_q());
+  retarget::RobotData<double> data(model);
+  retarget::ForwardKinematics(model, Eigen::Vector3d::Zero().eval(), Eigen::Matrix3d::Identity(),
+                              Eigen::VectorXd::Zero(model.num_q()).eval(), &data);
+  double lowest = 1e9;
+  for (const retarget::FootDescription& f : h1.feet) {
+    for (int pt : f.contact_points) lowest = std::min(lowest, data.p_WP[pt].z());
+  }
+  const Eigen::Vector3d p_WCm = retarget::CenterOfMass(model, data);
+  double foot_y = 0;  // the left sole's centre line
+  for (int pt : h1.foot("left").contact_points) foot_y += data.p_WP[pt].y() / 4;
+  ASSERT_GT(foot_y - p_WCm.y(), 0.15);  // the CoM is far from either foot (wide stance)
+  traj.contacts = Eigen::MatrixXd::Zero(10, 2);
+  traj.contacts.col(0).setOnes();  // the labels: left foot only
+
+  for (int t = 0; t < 10; ++t) traj.p_WR(t, 2) = -lowest;  // both soles on the floor
+  const BalanceTrace standing = MeasureBalance(h1, traj, 0.0025);
+  EXPECT_EQ(standing.support_frames, 10);
+  EXPECT_LT(standing.com_outside_max(), -0.05);  // inside the two-foot polygon
+  EXPECT_NEAR(standing.zmp_outside_max(), standing.com_outside_max(), 1e-9);
+
+  for (int t = 0; t < 10; ++t) traj.p_WR(t, 2) = 0.005 - lowest;  // both 5 mm up
+  const BalanceTrace hovering = MeasureBalance(h1, traj, 0.0025);
+  EXPECT_EQ(hovering.support_frames, 10);
+  // The left sole's polygon is a 3 cm strip: the CoM is (foot_y - 1.5 cm - CoM y) outside.
+  EXPECT_NEAR(hovering.com_outside_max(), foot_y - 0.015 - p_WCm.y(), 0.02);
+  EXPECT_GT(hovering.com_outside_max(), 0.15);
+}
+
 }  // namespace
 }  // namespace ikeer::filters

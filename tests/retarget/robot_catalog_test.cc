@@ -213,5 +213,45 @@ INSTANTIATE_TEST_SUITE_P(
                                "BoosterRobotics/booster_assets", "robots/T1/T1_29dof.urdf"})}),
     [](const ::testing::TestParamInfo<RobotCase>& info) { return std::string(info.param.folder); });
 
+// The H1's support polygon (its balance, filters/balance.h) is its robot.yaml sole contact
+// points; they must be the corners of the bottom face of the foot collision box Unitree's URDF
+// gives each ankle link (0.28 x 0.03 x 0.024 m: the published H1 foot is that narrow; the
+// unitree_ros MJCF collides with the ankle mesh, which is not shipped, so the URDF's box is the
+// figure to check against).
+TEST(H1SoleTest, ContactPointsAreTheCornersOfTheMakersFootBox) {
+  const std::filesystem::path ref_path = SharedDir() / "robots/unitree_h1/h1.urdf";
+  if (SharedDir().empty() || !std::filesystem::exists(ref_path)) GTEST_SKIP() << "no " << ref_path;
+  const urdf::ModelInterfaceSharedPtr ref = urdf::parseURDF(ReadTextFile(ref_path));
+  ASSERT_NE(ref, nullptr);
+  const RobotDescription h1 =
+      LoadRobotDescription(SourceDir() / "configs/robots/unitree_h1/robot.yaml");
+  for (const FootDescription& foot : h1.feet) {
+    SCOPED_TRACE(foot.name);
+    const int body = h1.model.point(foot.contact_points.front()).body;
+    const std::string& link = h1.model.bodies().at(static_cast<size_t>(body)).link;
+    const urdf::LinkConstSharedPtr ref_link = ref->getLink(link);
+    ASSERT_NE(ref_link, nullptr) << link;
+    ASSERT_NE(ref_link->collision, nullptr) << link;
+    ASSERT_EQ(ref_link->collision->geometry->type, urdf::Geometry::BOX) << link;
+    const auto& box = static_cast<const urdf::Box&>(*ref_link->collision->geometry);
+    const urdf::Pose& X_LBox = ref_link->collision->origin;
+    ASSERT_LT(Quat(X_LBox.rotation).angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
+    const Eigen::Vector3d c = Vec(X_LBox.position), half = 0.5 * Vec(box.dim);
+    std::set<std::pair<int, int>> corners;  // (sign x, sign y) of each contact point
+    ASSERT_EQ(foot.contact_points.size(), 4u);
+    for (int pt : foot.contact_points) {
+      const RobotModel::Point& p = h1.model.point(pt);
+      EXPECT_EQ(p.body, body);
+      const Eigen::Vector3d d = p.p_BP - c;
+      EXPECT_NEAR(d.z(), -half.z(), 1e-9);  // on the bottom face
+      EXPECT_NEAR(std::abs(d.x()), half.x(), 1e-9);
+      EXPECT_NEAR(std::abs(d.y()), half.y(), 1e-9);
+      corners.insert({d.x() > 0 ? 1 : -1, d.y() > 0 ? 1 : -1});
+    }
+    EXPECT_EQ(corners.size(), 4u);  // all four corners, each once
+    EXPECT_NEAR(2 * half.y(), 0.03, 1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace ikeer::retarget
