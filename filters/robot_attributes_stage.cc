@@ -81,7 +81,7 @@ class RobotAttributesStage : public curation::Stage {
     }
     setup_ = r.retarget;
     map_ = &setup_->map;
-    mpjpe_keypoints_ = retarget::LoadMetricPointSets(*map_, *robot_).g_mpjpe;
+    mpjpe_keypoints_ = setup_->metrics().g_mpjpe;
     for (const retarget::FootDescription& foot : robot_->feet) {
       foot_points_.push_back(foot.toe);
       foot_points_.push_back(foot.heel);

@@ -264,7 +264,7 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
     reader.Fail("keypoints." + root_kp.name + ".robot",
                 "the root keypoint must be on the robot's root link '" + model.root_link() + "'");
   }
-  ParseMetricPointSets(root["metrics"], map, robot);  // validated at load; the stages read it
+  map.metrics_ = ParseMetricPointSets(root["metrics"], map, robot);  // needs the keypoints above
   return map;
 }
 

@@ -25,8 +25,8 @@
 //       parent: <keypoint>            # every keypoint but the one root
 //       chain: <chain> | rigid        # how the target position hangs from the parent's
 //       weights: {<stage>: {position: w, rotation: w}}   # for every stage in `stages`
-//   metrics:                         # the metrics' point sets, by keypoint name, validated
-//     g_mpjpe: [...]                 # here and read with LoadMetricPointSets
+//   metrics:                         # the metrics' point sets, by keypoint name, parsed and
+//     g_mpjpe: [...]                 # validated here, once, and read with metrics()
 //     jerk: [...]                    # (retarget/metrics/metric_point_sets.h)
 //     energy: [...]
 //     align: [{keypoint: <name>, link: <link or point>, scale: root | <chain>}, ...]
@@ -55,6 +55,7 @@
 #include <string>
 #include <vector>
 
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/robot_description.h"
 
 namespace ikeer::retarget {
@@ -126,6 +127,11 @@ class KeypointMap {
   const Eigen::VectorXd& calibration_q() const { return calibration_q_; }
   const Eigen::Matrix3d& R_JR() const { return R_JR_; }
 
+  // The point sets of the metrics (the file's `metrics:` section, metric_point_sets.h), parsed
+  // once by Load: every stage, `ikeer eval` and the viewer read them here (through the job's
+  // RetargetSetup), never from the file again.
+  const MetricPointSets& metrics() const { return metrics_; }
+
   // Index of keypoint `name`; throws Error naming it and the file.
   int KeypointIndex(const std::string& name) const;
   // The weights of every keypoint for `stage`; throws Error when the file has no such stage.
@@ -138,6 +144,7 @@ class KeypointMap {
   std::vector<Keypoint> keypoints_;
   std::vector<KeypointChain> chains_;
   std::optional<double> root_scale_;
+  MetricPointSets metrics_;
   int root_ = 0;
   Eigen::VectorXd calibration_q_;
   Eigen::Matrix3d R_JR_ = Eigen::Matrix3d::Identity();

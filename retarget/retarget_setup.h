@@ -16,6 +16,7 @@
 #include "retarget/human_fk.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/retarget_targets.h"
 
 namespace ikeer::retarget {
@@ -24,6 +25,10 @@ struct RetargetSetup {
   std::string keypoint_map_file;  // absolute path of the map
   KeypointMap map;
   FootContactOptions contact;
+  // The metrics' point sets of the map (its `metrics:` section, parsed once when OpenJob loaded
+  // the map): what retarget_metrics, robot_attributes, ikeer_refine, `ikeer eval` and the
+  // viewer measure over.
+  const MetricPointSets& metrics() const { return map.metrics(); }
 };
 
 struct RetargetInputs {

@@ -262,8 +262,7 @@ void ForEachRobotSample(
     const std::function<void(const SampleSpan&, const Eigen::MatrixXd&, double)>& fn) {
   const retarget::RobotModel& model = run.robot->model;
   if (!run.map) throw Error("eval: variant " + run.label + " has no keypoint map");
-  const std::vector<retarget::AlignPoint> frames =
-      retarget::LoadMetricPointSets(*run.map, *run.robot).align;
+  const std::vector<retarget::AlignPoint> frames = run.map->metrics().align;
   retarget::RobotData<double> data(model);
   const RunLayout layout{run.run_dir};
   for (const auto& [shard, spans] : by_shard) {
@@ -433,8 +432,7 @@ EvalTable ComputeEvalTable(const EvalTableInputs& in) {
   std::vector<int> human_links;
   if (!in.variants.front().map)
     throw Error("eval: variant " + in.variants.front().label + " has no keypoint map");
-  for (const retarget::AlignPoint& a :
-       retarget::LoadMetricPointSets(*in.variants.front().map, *in.variants.front().robot).align) {
+  for (const retarget::AlignPoint& a : in.variants.front().map->metrics().align) {
     human_links.push_back(a.human_joint);
   }
   Eigen::VectorXd speed_upper(human_upper.size());

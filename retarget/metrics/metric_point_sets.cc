@@ -85,9 +85,8 @@ MetricPointSets ParseMetricPointSets(const YAML::Node& node, const KeypointMap& 
   return sets;
 }
 
-MetricPointSets LoadMetricPointSets(const KeypointMap& map, const RobotDescription& robot) {
-  const YamlFileReader reader(map.path(), "keypoint map");
-  return ParseMetricPointSets(reader.Load()["metrics"], map, robot);
+MetricPointSets LoadMetricPointSets(const KeypointMap& map, const RobotDescription& /*robot*/) {
+  return map.metrics();
 }
 
 }  // namespace ikeer::retarget

@@ -14,10 +14,10 @@
 //          scale: root | <chain>}  #   whose scale multiplies that joint's BEAT2 mean speed
 //
 // Every list must be non-empty and name keypoints of the map, each at most once. KeypointMap::
-// Load validates the section (a problem is an Error "keypoint map <file>: metrics.<key>: ...");
-// the stages read it with LoadMetricPointSets.
+// Load parses and validates the section once (a problem is an Error "keypoint map <file>:
+// metrics.<key>: ..."); a job's stages read it from the job's RetargetSetup:
 //
-//   const MetricPointSets sets = LoadMetricPointSets(map, robot);
+//   const MetricPointSets& sets = resources.retarget->metrics();   // = map.metrics()
 //   for (int k : sets.g_mpjpe) map.keypoint(k) ...
 #pragma once
 
@@ -54,7 +54,8 @@ struct MetricPointSets {
 MetricPointSets ParseMetricPointSets(const YAML::Node& metrics_node, const KeypointMap& map,
                                      const RobotDescription& robot);
 
-// Reads the `metrics:` section of map.path() (the map as loaded against `robot`).
+// The point sets `map` parsed at load (map.metrics(); the file is not read again). For callers
+// that have only a map; new code reads map.metrics() or RetargetSetup::metrics().
 MetricPointSets LoadMetricPointSets(const KeypointMap& map, const RobotDescription& robot);
 
 }  // namespace ikeer::retarget

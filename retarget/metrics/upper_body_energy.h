@@ -8,7 +8,7 @@
 // The signal is in the world frame W (the robot's translation counts as motion). The
 // energy_envelope loss takes the same keypoints (its `keypoints` parameter, empty by default).
 //
-//   const MetricPointSets sets = LoadMetricPointSets(map, robot);
+//   const MetricPointSets& sets = map.metrics();   // or the job's RetargetSetup::metrics()
 //   const double ncc = UpperBodyEnergyNcc(robot.model, map, sets, trajectory, seq.audio_energy);
 #pragma once
 

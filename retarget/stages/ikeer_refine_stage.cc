@@ -173,7 +173,7 @@ class IkeerRefineStage : public curation::Stage {
     options_.iterations = static_cast<int>(p.GetInt("iterations"));
     options_.outer_iterations = static_cast<int>(p.GetInt("outer_iterations"));
     options_.line_search_steps = static_cast<int>(p.GetInt("line_search_steps"));
-    metric_sets_ = LoadMetricPointSets(map_, *robot_);
+    metric_sets_ = &setup_->metrics();
   }
 
   StageResult Process(Sequence& seq) override {
@@ -253,7 +253,7 @@ class IkeerRefineStage : public curation::Stage {
 
   // The metric's E_m (all T frames, one-sided at the ends), as retarget_metrics reports it.
   double EnvelopeNcc(const RobotTrajectory& traj, const Eigen::VectorXd& energy) const {
-    return UpperBodyEnergyNcc(robot_->model, map_, metric_sets_, traj, energy);
+    return UpperBodyEnergyNcc(robot_->model, map_, *metric_sets_, traj, energy);
   }
 
   double LimitViolation(const RobotTrajectory& traj) const {
@@ -274,7 +274,7 @@ class IkeerRefineStage : public curation::Stage {
   bool neutral_;
   std::vector<WeightedLoss> losses_;
   RefineOptions options_;
-  MetricPointSets metric_sets_;  // the upper-body energy set of ncc_before / ncc_after
+  const MetricPointSets* metric_sets_ = nullptr;  // the job's: energy set of ncc_before / ncc_after
 };
 
 }  // namespace

@@ -38,10 +38,10 @@ class RetargetMetricsStage : public curation::Stage {
     if (r.retarget == nullptr) throw Error(std::string(kStageName) + ": the job has no retarget");
     setup_ = r.retarget;
     map_ = &setup_->map;
-    // The point sets of the robot's keypoint map (metric_point_sets.h).
-    sets_ = LoadMetricPointSets(*map_, *robot_);
-    mpjpe_keypoints_ = sets_.g_mpjpe;
-    for (const AlignPoint& a : sets_.align) human_upper_.push_back(a.human_joint);
+    // The point sets of the robot's keypoint map (metric_point_sets.h), loaded with the job.
+    sets_ = &setup_->metrics();
+    mpjpe_keypoints_ = sets_->g_mpjpe;
+    for (const AlignPoint& a : sets_->align) human_upper_.push_back(a.human_joint);
     for (size_t f = 0; f < robot_->feet.size() && f < 2; ++f) {
       foot_points_.push_back(robot_->feet[f].toe);
       foot_points_.push_back(robot_->feet[f].heel);
@@ -77,8 +77,8 @@ class RetargetMetricsStage : public curation::Stage {
     p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
     p_target.reserve(p_robot.capacity());
     Eigen::MatrixXd feet(T, 3 * foot_points_.size());
-    Eigen::MatrixXd effectors(T, 3 * sets_.jerk.size());
-    Eigen::MatrixXd upper_rel(T, 3 * sets_.align.size());
+    Eigen::MatrixXd effectors(T, 3 * sets_->jerk.size());
+    Eigen::MatrixXd upper_rel(T, 3 * sets_->align.size());
     RobotData<double> data(model);
     for (int t = 0; t < T; ++t) {
       const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
@@ -93,12 +93,12 @@ class RetargetMetricsStage : public curation::Stage {
       for (size_t i = 0; i < foot_points_.size(); ++i) {
         feet.block<1, 3>(t, 3 * i) = data.p_WP[foot_points_[i]].transpose();
       }
-      for (size_t i = 0; i < sets_.jerk.size(); ++i) {
-        const Keypoint& kp = map_->keypoint(sets_.jerk[i]);
+      for (size_t i = 0; i < sets_->jerk.size(); ++i) {
+        const Keypoint& kp = map_->keypoint(sets_->jerk[i]);
         effectors.block<1, 3>(t, 3 * i) = TransformPoint(data.X_WB[kp.body], kp.p_BP).transpose();
       }
-      for (size_t i = 0; i < sets_.align.size(); ++i) {
-        const AlignPoint& a = sets_.align[i];
+      for (size_t i = 0; i < sets_->align.size(); ++i) {
+        const AlignPoint& a = sets_->align[i];
         const Eigen::Vector3d p = TransformPoint(data.X_WB[a.body], a.p_BP);
         upper_rel.block<1, 3>(t, 3 * i) = (p - p_WR).transpose();
       }
@@ -154,10 +154,10 @@ class RetargetMetricsStage : public curation::Stage {
       m["align_human_links"] =
           AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
       // The upper-body energy the refinement optimises and reports (upper_body_energy.h).
-      m["ncc_robot"] = UpperBodyEnergyNcc(model, *map_, sets_, traj, seq.audio_energy);
+      m["ncc_robot"] = UpperBodyEnergyNcc(model, *map_, *sets_, traj, seq.audio_energy);
       m["ncc_human"] = EnergyNcc(human_upper, fps, seq.audio_energy);
       m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;
-      const std::vector<AlignPoint>& align = sets_.align;
+      const std::vector<AlignPoint>& align = sets_->align;
       Eigen::VectorXd mean_speed(align.size());
       for (size_t i = 0; i < align.size(); ++i) {
         double scale = scaling.root_scale;
@@ -179,8 +179,8 @@ class RetargetMetricsStage : public curation::Stage {
   const BeatMode mode_;
   const double skating_threshold_;
   std::shared_ptr<const RetargetSetup> setup_;
-  const KeypointMap* map_ = nullptr;                    // setup_->map
-  MetricPointSets sets_;                                // the map's metric point sets
+  const KeypointMap* map_ = nullptr;       // setup_->map
+  const MetricPointSets* sets_ = nullptr;  // the map's metric point sets (the job's setup)
   std::unique_ptr<filters::CollisionModel> collision_;  // null: the robot declares no capsules
   std::vector<int> mpjpe_keypoints_, human_upper_, foot_points_, foot_side_;
 };

@@ -7,6 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 
 #include "common/run_fixture.h"
@@ -14,7 +16,9 @@
 #include "common/test_util.h"
 #include "curation/core/sequence.h"
 #include "curation/job_config.h"
+#include "curation/open_job.h"
 #include "curation/stages/builtin_stages.h"
+#include "retarget/metrics/metric_point_sets.h"
 #include "retarget/retarget_setup.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -149,6 +153,50 @@ TEST_F(ProductsTest, RetargetTargetsReportsGroundContactsAndScales) {
 // A job whose ik_init needs the retarget inputs but has no stage that makes them, and a stage
 // parameter that moved to the job's retarget section: both refused before any work, with the
 // key and what to do.
+// The keypoint map's metric point sets are read once, with the map, into the job's
+// RetargetSetup: after OpenJob the map file is gone, and every stage that measures over them
+// (ikeer_refine and its energy-envelope loss, robot_attributes, retarget_metrics) is still made
+// from the job's resources. The sets are the file's, as an independent parse of it gives them.
+TEST(ProductGraphTest, TheMetricPointSetsAreLoadedOnceWithTheJob) {
+  testing::ScratchDir dir("products-metrics");
+  const fs::path map_file = dir / "map.yaml";
+  fs::copy_file(testing::SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", map_file);
+  testing::WriteTextFile(
+      dir / "job.yaml",
+      "corpus: {path: " + testing::DemoCorpus(3, 10, 31).string() + "}\nrobot: " +
+          (testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml").string() +
+          "\nretarget: {keypoint_map: " + map_file.string() +
+          "}\nstages:\n  - stage: load\n  - stage: human_fk\n  - stage: retarget_targets\n"
+          "  - stage: ik_init\n  - stage: ikeer_refine\n  - stage: robot_attributes\n"
+          "    params: {reach_keypoints: []}\n  - stage: retarget_metrics\n");
+  curation::OpenJobOptions options;
+  options.config_file = (dir / "job.yaml").string();
+  const curation::OpenedJob job = curation::OpenJob(curation::BuiltinRegistries(), options);
+  const retarget::RetargetSetup& setup = *job.resources.retarget;
+  const retarget::KeypointMap& map = setup.map;
+  const YAML::Node file = YAML::LoadFile(map_file.string());
+  const retarget::MetricPointSets parsed =
+      retarget::ParseMetricPointSets(file["metrics"], map, *job.resources.robot);
+  EXPECT_EQ(&setup.metrics(), &map.metrics());  // one copy, the map's
+  EXPECT_EQ(setup.metrics().g_mpjpe, parsed.g_mpjpe);
+  EXPECT_EQ(setup.metrics().jerk, parsed.jerk);
+  EXPECT_EQ(setup.metrics().energy, parsed.energy);
+  ASSERT_EQ(setup.metrics().align.size(), parsed.align.size());
+  for (size_t i = 0; i < parsed.align.size(); ++i) {
+    EXPECT_EQ(setup.metrics().align[i].link, parsed.align[i].link);
+    EXPECT_EQ(setup.metrics().align[i].body, parsed.align[i].body);
+    EXPECT_EQ(setup.metrics().align[i].chain, parsed.align[i].chain);
+  }
+  EXPECT_EQ(map.keypoint(setup.metrics().g_mpjpe.front()).name, "left_hip");
+
+  fs::remove(map_file);
+  for (const curation::StageConfig& s : job.config.stages) {
+    if (s.stage == "load") continue;
+    SCOPED_TRACE(s.stage);
+    EXPECT_NO_THROW(job.stages.Find(s.stage)->create(s.params, job.resources));
+  }
+}
+
 TEST(ProductGraphTest, NeedsNothingMakesAndMovedKeysAreConfigErrors) {
   testing::ScratchDir dir("products-graph");
   const curation::StageRegistry registry = curation::BuiltinRegistries().stages;

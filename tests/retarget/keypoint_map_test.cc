@@ -209,7 +209,7 @@ TEST(KeypointMapTest, ErrorsForMissingStageWeightsUnknownKeysAndOrder) {
 // from metrics.md), and every broken entry names its key.
 TEST(KeypointMapTest, MetricPointSetsFromTheMap) {
   const KeypointMap map = KeypointMap::Load(MapYaml(), G1());
-  const MetricPointSets sets = LoadMetricPointSets(map, G1());
+  const MetricPointSets& sets = map.metrics();
   std::vector<std::string> g_mpjpe;
   for (int k : sets.g_mpjpe) g_mpjpe.push_back(map.keypoint(k).name);
   EXPECT_EQ(g_mpjpe, (std::vector<std::string>{"left_hip", "right_hip", "left_knee", "right_knee",

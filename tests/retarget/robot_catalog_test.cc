@@ -184,7 +184,7 @@ TEST_P(RobotCatalogTest, DescriptionAndMapLoad) {
 
   const KeypointMap map =
       KeypointMap::Load(SourceDir() / "configs/keypoint_maps" / GetParam().map, robot);
-  const MetricPointSets sets = LoadMetricPointSets(map, robot);
+  const MetricPointSets& sets = map.metrics();
   EXPECT_FALSE(sets.g_mpjpe.empty());
   EXPECT_EQ(sets.align.size(), sets.energy.size());
   const HumanScaling s = ComputeHumanScaling(map, SmplxSkeleton::Neutral());

@@ -224,7 +224,7 @@ void CheckMap(const retarget::RobotDescription& robot, const fs::path& map_path,
             ": " + kp.robot + " (rotation " + kp.robot_rotation + ")" +
             (kp.foot >= 0 ? ", on foot " + robot.feet[static_cast<size_t>(kp.foot)].name : ""));
   }
-  const retarget::MetricPointSets sets = retarget::LoadMetricPointSets(*map, robot);
+  const retarget::MetricPointSets& sets = map->metrics();
   const auto names = [&](const std::vector<int>& ks) {
     std::string s;
     for (int k : ks) s += (s.empty() ? "" : ", ") + map->keypoint(k).name;

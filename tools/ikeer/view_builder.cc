@@ -237,8 +237,9 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
   // E_m from the points the metrics and the energy-envelope loss use (the map's energy set);
   // the markers where the map tracks the human pelvis and wrists.
   {
-    const retarget::KeypointMap& map = job->job.resources.retarget->map;
-    for (const int k : retarget::LoadMetricPointSets(map, robot).energy) {
+    const retarget::RetargetSetup& setup = *job->job.resources.retarget;
+    const retarget::KeypointMap& map = setup.map;
+    for (const int k : setup.metrics().energy) {
       view.robot.energy_points.emplace_back(map.keypoint(k).body, map.keypoint(k).p_BP);
     }
     curation::view::AddKeypointMarkers(model, map, &view.robot);
