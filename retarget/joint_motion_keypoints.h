@@ -18,9 +18,12 @@
 // where the author put the joint (CMU's hips sit 5 cm in front of its root; its ankle is higher
 // above the toe than SMPL-X's), not how the segment is turned.
 //
-// The subject's rest skeleton (for scaling: bone lengths) is the source's rest pose at the mapped
-// joints, in the SMPL-X model frame; SMPL-X joints the map does not name (jaw, eyes, fingers)
-// hang off their parents with the neutral skeleton's offsets and are not computed.
+// The subject's rest skeleton (bone lengths for scaling, rest segments for calibration) is the
+// source's bones held the way SMPL-X's rest pose holds them: each bone of the source's rest pose
+// turned back by its parent joint's correction (offset = C_pᵀ · source offset; lengths kept), so
+// it is the pose in which the keypoints' orientations are all identity. SMPL-X joints the map
+// does not name (jaw, eyes, fingers) hang off their parents with the neutral skeleton's offsets
+// and are not computed.
 #pragma once
 
 #include <string>
@@ -38,7 +41,8 @@ namespace ikeer::retarget {
 HumanKeypoints MapJointMotion(const io::JointMotion& motion, const SkeletonMap& map,
                               const std::string& source);
 
-// The rest skeleton MapJointMotion uses (see above), for tests and reports.
+// The rest skeleton MapJointMotion uses (see above), for tests and reports; `source_of` is the
+// source joint of each SMPL-X body joint (SkeletonMap::Resolve).
 SmplxSkeleton MappedRestSkeleton(const io::JointMotion& motion, const std::vector<int>& source_of,
                                  const std::string& source);
 

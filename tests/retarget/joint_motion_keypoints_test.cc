@@ -145,6 +145,13 @@ TEST(JointMotionKeypointsTest, AnotherRestPoseIsMeasuredFromSmplxsRest) {
   EXPECT_LT((kp.orientation(0, sj::kLeftWrist) - kp.orientation(0, sj::kLeftElbow)).norm(), 1e-12);
   // ...and an ankle keeps the source's orientation (feet are flat at rest in both skeletons).
   EXPECT_LT((kp.orientation(0, sj::kRightAnkle) - B.transpose()).norm(), 1e-12);
+  // The rest skeleton is the source's bones held as SMPL-X's rest holds them: here exactly the
+  // neutral skeleton, except the foot below the splayed shank's ankle (C = I at the ankle).
+  for (int j = 0; j < kSmplxNumBodyJoints; ++j) {
+    if (j == sj::kRightFoot) continue;
+    EXPECT_LT((kp.skeleton().rest_position(j) - neutral.rest_position(j)).norm(), 1e-12)
+        << SmplxJointName(j);
+  }
   // Positions are the source's, untouched.
   EXPECT_LT((kp.position(0, sj::kLeftWrist) - rest[sj::kLeftWrist]).norm(), 1e-12);
 }
