@@ -1,6 +1,7 @@
 #include "retarget/human_scaling.h"
 
 #include "io/error.h"
+#include "retarget/segment_calibration.h"
 
 namespace ikeer::retarget {
 
@@ -47,6 +48,7 @@ HumanScaling ComputeHumanScaling(const KeypointMap& map, const SmplxSkeleton& sk
     }
     out.root_scale = leg_sum / legs;
   }
+  out.segment_calibration = ComputeSegmentCalibration(map, skeleton);
   return out;
 }
 

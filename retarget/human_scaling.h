@@ -13,8 +13,11 @@
 //   scale(c)        = robot_length(c) / human_length(c)
 //   root_scale      = mean scale of the chains that reach a robot foot (the legs), because the
 //                     pelvis moves (sways, steps, bobs) by the legs' lengths.
+// The same subject's segment calibration (segment_calibration.h: the rotations that map its
+// rest limbs onto the robot's calibration pose) is carried along, as the targets need both.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -35,6 +38,8 @@ struct HumanScaling {
   std::vector<ChainScale> chains;  // in map.chains() order
   double root_scale = 1.0;
   bool root_from_config = false;
+  // R_cal per keypoint, in map order (segment_calibration.h); identity for unscaled ones.
+  std::vector<Eigen::Matrix3d> segment_calibration;
 };
 
 // Throws Error when an auto chain has zero human length, or when the root scale is auto and

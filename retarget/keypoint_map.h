@@ -41,7 +41,9 @@
 //   R*_WF(t) = R_WJ(t) · R_JF; the root's orientation is R_WR(t) = R_WJ_root(t) · R_JR.
 // - Target positions (retarget_targets.h), keypoint k with parent p:
 //     root:          p*_k = s_root · p_WJ_k(t)   (then shifted so the soles meet the ground)
-//     chain <c>:     p*_k = p*_p + s_c · (p_WJ_k(t) − p_WJ_p(t))   (human segment, scaled)
+//     chain <c>:     p*_k = p*_p + s_c · R_WJp R_cal R_WJpᵀ (p_WJ_k(t) − p_WJ_p(t))   (human
+//                    segment, turned by the subject's calibration R_cal so the rest limb is
+//                    the robot's calibration limb (segment_calibration.h), scaled)
 //     chain rigid:   p*_k = p*_p + R*_WFp(t) · p_FpK   (the robot's own calibration offset,
 //                    carried by the parent's target orientation; for links the robot holds
 //                    rigidly: pelvis -> hips, torso -> shoulders)

@@ -67,6 +67,12 @@ RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScalin
                 " chains, keypoint map " + map.path().string() + " has " +
                 std::to_string(map.chains().size()));
   }
+  if (scaling.segment_calibration.size() != static_cast<size_t>(K)) {
+    throw Error("ComputeRetargetTargets: the scaling has " +
+                std::to_string(scaling.segment_calibration.size()) +
+                " segment calibrations, keypoint map " + map.path().string() + " has " +
+                std::to_string(K) + " keypoints (make it with ComputeHumanScaling)");
+  }
 
   RetargetTargets out(human.fps(), T, K);
   const std::vector<Keypoint>& kps = map.keypoints();
@@ -82,10 +88,15 @@ RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScalin
           p = scaling.root_scale * human.position(t, kp.human_joint);
           break;
         case Keypoint::Offset::kScaled: {
+          // The human segment, turned in its parent joint's frame by the calibration R_cal
+          // (rest limb -> robot calibration limb), then scaled by its chain.
           const int pj = kps[static_cast<size_t>(kp.parent)].human_joint;
+          const Eigen::Matrix3d& R_WJp = human.orientation(t, pj);
+          const Eigen::Vector3d v_W = human.position(t, kp.human_joint) - human.position(t, pj);
           p = out.position(t, kp.parent) +
               scaling.chains[static_cast<size_t>(kp.chain)].scale *
-                  (human.position(t, kp.human_joint) - human.position(t, pj));
+                  (R_WJp * (scaling.segment_calibration[static_cast<size_t>(k)] *
+                            (R_WJp.transpose() * v_W)));
           break;
         }
         case Keypoint::Offset::kRigid:

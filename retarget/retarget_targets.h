@@ -13,7 +13,11 @@
 //   R*_WF(k)  = R_WJ_k(t) · R_JF(k)                    every keypoint
 //   R_WR      = R_WJ_root(t) · R_JR                    the root's orientation (not solved for)
 //   p*(root)  = s_root · p_WJ_root(t)
-//   p*(k)     = p*(parent) + s_chain · (p_WJ_k(t) − p_WJ_parent(t))   chain: <c>
+//   p*(k)     = p*(parent) + s_chain · R_WJp(t) R_cal(k) R_WJp(t)ᵀ (p_WJ_k(t) − p_WJ_parent(t))
+//                                                                     chain: <c>
+//               (R_WJp: the parent keypoint's human joint orientation; R_cal: the subject's
+//               segment calibration, segment_calibration.h, so the rest pose maps onto the
+//               robot's calibration pose and a level human stance gives level ankle targets)
 //   p*(k)     = p*(parent) + R*_WF(parent) · p_FparentP(k)           chain: rigid
 // Ground: every target is then lowered by one constant shift Δz chosen so the robot's soles
 // meet the floor z = 0 where the human's feet are planted. The anchors are the keypoints on a

@@ -73,7 +73,9 @@ TEST_F(ProductsTest, TheMeasuringStagesReadTheSequencesTargets) {
   ASSERT_TRUE(seq_->retarget.has_value());
   const Sequence own = TargetsFromOwnFk(*seq_);
   const curation::Metrics before = harness_->Measure(*seq_);
-  EXPECT_GT(before.at("g_mpjpe_m"), 0.005);  // ik_init does not reach its targets exactly
+  // ik_init does not reach its targets exactly (4.3 mm since the calibrated targets agree with
+  // the rotation targets; it was above 5 mm before).
+  EXPECT_GT(before.at("g_mpjpe_m"), 0.002);
   const curation::Metrics after = harness_->Measure(own);
   EXPECT_LT(after.at("g_mpjpe_m"), 1e-9);
   // robot_attributes thresholds the same pose error on the same product.

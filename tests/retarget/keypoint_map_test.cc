@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <string>
 #include <utility>
@@ -449,6 +450,95 @@ TEST(RetargetTargetsTest, SegmentsAndGroundFollowTheConstruction) {
     EXPECT_NEAR(targets.position(t, 0).x(), p.x(), 1e-12);
     EXPECT_NEAR(targets.position(t, 0).y(), p.y(), 1e-12);
     EXPECT_NEAR(targets.position(t, 0).z(), p.z() - targets.ground_shift_z, 1e-12);
+  }
+}
+
+// An asymmetric subject (the neutral skeleton's kind of asymmetry, exaggerated): its left hip
+// sits 2 cm higher, its left leg is longer and splays 5 cm outwards at the knee, so both feet
+// still stand on one floor at rest. Standing at rest, turned, bobbing and gesturing with the
+// arms and spine (the legs keep their rest pose), the robot's two ankle targets must agree in
+// height: the G1 stands on level hips with equal legs. The oracle is the robot's own
+// calibration geometry: every scaled target segment points along the robot's calibration
+// segment (turned by the pelvis yaw) and keeps the human bone's scaled length.
+TEST(RetargetTargetsTest, AsymmetricSubjectStandsLevelOnTheRobot) {
+  SmplxSkeleton::RestJoints J = SmplxSkeleton::Neutral().rest_positions();
+  J[1] = {0.065, -0.430, -0.010};   // left hip, 2 cm above the right
+  J[4] = {0.125, -0.820, -0.020};   // left knee, splayed outwards
+  J[7] = {0.070, -1.230, -0.050};   // left ankle
+  J[10] = {0.110, -1.290, 0.060};   // left foot
+  J[2] = {-0.060, -0.450, -0.010};  // right hip
+  J[5] = {-0.070, -0.840, -0.020};  // right knee: a straight leg
+  J[8] = {-0.075, -1.230, -0.050};  // right ankle, level with the left
+  J[11] = {-0.115, -1.290, 0.060};  // right foot
+  const SmplxSkeleton skeleton(J, "asymmetric test skeleton");
+  const KeypointMap map = KeypointMap::Load(MapYaml(), G1());
+
+  const int T = 24;
+  io::SmplxMotion motion = RestMotion(T);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  for (int t = 0; t < T; ++t) {
+    const double yaw = 0.1 * t;  // SMPL-X y is up: a turn on the spot
+    motion.poses.block<1, 3>(t, 0) << 0.0, yaw, 0.0;
+    motion.trans.row(t) << 0.01 * t, 0.02 * std::sin(t), -0.005 * t;  // bob and drift
+    for (int j : {3, 6, 9, 13, 14, 16, 17, 18, 19, 20, 21}) {         // spine and arms only
+      for (int a = 0; a < 3; ++a) motion.poses(t, 3 * j + a) = u(rng);
+    }
+  }
+  const HumanKeypoints human = ComputeHumanKeypoints(motion, skeleton, HumanFkOptions::BodyOnly());
+  const HumanScaling scaling = ComputeHumanScaling(map, skeleton);
+  const FootContacts contacts = DetectFootContacts(human);
+  const RetargetTargets targets = ComputeRetargetTargets(map, scaling, human, contacts);
+
+  const int left = map.KeypointIndex("left_ankle");
+  const int right = map.KeypointIndex("right_ankle");
+  // The robot's calibration ankles are at one height (the G1 is symmetric).
+  ASSERT_NEAR(map.keypoint(left).p_WP_calib.z(), map.keypoint(right).p_WP_calib.z(), 1e-9);
+  for (int t = 0; t < T; ++t) {
+    EXPECT_NEAR(targets.position(t, left).z(), targets.position(t, right).z(), 0.002)
+        << "frame " << t;
+  }
+  // Without the calibration (the human leg directions copied onto the robot's level hips) the
+  // same stance puts the ankles centimetres apart: the test can fail.
+  HumanScaling uncalibrated = scaling;
+  for (Eigen::Matrix3d& R : uncalibrated.segment_calibration) R.setIdentity();
+  const RetargetTargets raw = ComputeRetargetTargets(map, uncalibrated, human, contacts);
+  EXPECT_GT(std::abs(raw.position(0, left).z() - raw.position(0, right).z()), 0.005);
+  std::cout << "asymmetric skeleton at rest: ankle target heights differ by "
+            << raw.position(0, left).z() - raw.position(0, right).z() << " m uncalibrated, "
+            << targets.position(0, left).z() - targets.position(0, right).z() << " m calibrated\n";
+
+  // The neutral SMPL-X skeleton standing at rest: the same.
+  const HumanKeypoints neutral =
+      ComputeHumanKeypoints(RestMotion(1), SmplxSkeleton::Neutral(), HumanFkOptions::BodyOnly());
+  const HumanScaling neutral_scaling = ComputeHumanScaling(map, neutral.skeleton());
+  const RetargetTargets at_rest =
+      ComputeRetargetTargets(map, neutral_scaling, neutral, DetectFootContacts(neutral));
+  EXPECT_NEAR(at_rest.position(0, left).z(), at_rest.position(0, right).z(), 0.002);
+  HumanScaling neutral_raw = neutral_scaling;
+  for (Eigen::Matrix3d& R : neutral_raw.segment_calibration) R.setIdentity();
+  const RetargetTargets rest_raw =
+      ComputeRetargetTargets(map, neutral_raw, neutral, DetectFootContacts(neutral));
+  std::cout << "neutral skeleton at rest: ankle target heights differ by "
+            << rest_raw.position(0, left).z() - rest_raw.position(0, right).z()
+            << " m uncalibrated, " << at_rest.position(0, left).z() - at_rest.position(0, right).z()
+            << " m calibrated\n";
+
+  // Every scaled segment: the robot's calibration direction, turned by the pelvis yaw.
+  for (int t = 0; t < T; ++t) {
+    const Eigen::Matrix3d R_yaw = human.orientation(t, 0);
+    for (const std::string name : {"left_knee", "left_ankle", "right_knee", "right_ankle"}) {
+      const int k = map.KeypointIndex(name);
+      const Keypoint& kp = map.keypoint(k);
+      const Keypoint& parent = map.keypoint(kp.parent);
+      const Eigen::Vector3d seg = targets.position(t, k) - targets.position(t, kp.parent);
+      const Eigen::Vector3d robot_dir = R_yaw * (kp.p_WP_calib - parent.p_WP_calib).normalized();
+      EXPECT_LT((seg.normalized() - robot_dir).norm(), 1e-9) << name << " frame " << t;
+      const double bone =
+          (skeleton.rest_position(kp.human_joint) - skeleton.rest_position(parent.human_joint))
+              .norm();
+      EXPECT_NEAR(seg.norm(), scaling.chains[static_cast<size_t>(kp.chain)].scale * bone, 1e-9);
+    }
   }
 }
 
