@@ -76,7 +76,13 @@ const ParamDecls& RetargetDecls() {
                 "human foot contact: largest ankle/foot joint step per frame at 30 fps (m; "
                 "scaled by fps)")
         .Double("contact_height_band_m", defaults.contact_height_band_m, 0.0, 1.0,
-                "human foot contact: largest distance of the joint from its ground level (m)");
+                "human foot contact: largest distance of the joint from its ground level (m)")
+        .Bool("ground_feet", defaults.ground_feet,
+              "on contact frames the robot's foot targets rest level on the floor (sole height "
+              "and yaw), not at the scaled human ankle's height and roll")
+        .Double("contact_ramp_s", defaults.contact_ramp_s, 0.0, 5.0,
+                "the contact weights (grounded foot targets, foot_contact and skating losses) "
+                "ramp over this many seconds around each contact change (0: switch)");
     return d;
   }();
   return decls;
@@ -543,6 +549,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
     Params p = ResolveParams(RetargetDecls(), n, "retarget", &d);
     job.retarget.contact_max_step_m = p.GetDouble("contact_max_step_m");
     job.retarget.contact_height_band_m = p.GetDouble("contact_height_band_m");
+    job.retarget.ground_feet = p.GetBool("ground_feet");
+    job.retarget.contact_ramp_s = p.GetDouble("contact_ramp_s");
     if (!job.robot.empty() && fs::exists(job.robot)) {
       job.retarget.keypoint_map =
           ResolveKeypointMap(n.IsMap() ? n["keypoint_map"] : YAML::Node(), p, job, &d);

@@ -16,7 +16,8 @@
 //    unit_m: <m per unit> or subject_height_m: <m>, up: +y, forward: +z)
 //   robot: robots/unitree_g1_29dof/robot.yaml
 //   retarget: {keypoint_map: keypoint_maps/g1_smplx.yaml,   # robot <- human correspondence
-//              contact_max_step_m: 0.01, contact_height_band_m: 0.025}  # human foot contacts
+//              contact_max_step_m: 0.01, contact_height_band_m: 0.025,  # human foot contacts
+//              ground_feet: true, contact_ramp_s: 0.2}   # grounded, ramped robot foot targets
 //   human:    {body_model: ""}               # SMPL-X .npz; empty = built-in neutral skeleton
 //   plugins:  [path/to/libmy_plugin.so]
 //   stages:
@@ -87,6 +88,8 @@ struct RetargetConfig {
   std::string keypoint_map;
   double contact_max_step_m = 0.01;      // largest foot joint step per frame at 30 fps (m)
   double contact_height_band_m = 0.025;  // largest distance from the joint's ground level (m)
+  bool ground_feet = true;               // planted robot feet: sole on the floor, level
+  double contact_ramp_s = 0.2;           // contact weights ramp over this long around a change
 };
 
 struct OutputConfig {

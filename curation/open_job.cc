@@ -61,6 +61,8 @@ OpenedJob OpenJob(JobRegistries registries, const OpenJobOptions& options) {
     setup->keypoint_map_file = c.retarget.keypoint_map;
     setup->contact.max_step_m = c.retarget.contact_max_step_m;
     setup->contact.height_band_m = c.retarget.contact_height_band_m;
+    setup->targets.ground_feet = c.retarget.ground_feet;
+    setup->targets.contact_ramp_s = c.retarget.contact_ramp_s;
     try {
       setup->map = retarget::KeypointMap::Load(c.retarget.keypoint_map, *robot);
     } catch (const Error& e) {

@@ -8,7 +8,7 @@ RetargetInputs ComputeRetargetInputs(const RetargetSetup& setup, const HumanKeyp
   RetargetInputs in;
   in.contacts = DetectFootContacts(human, setup.contact);
   in.scaling = ComputeHumanScaling(setup.map, human.skeleton());
-  in.targets = ComputeRetargetTargets(setup.map, in.scaling, human, in.contacts);
+  in.targets = ComputeRetargetTargets(setup.map, in.scaling, human, in.contacts, setup.targets);
   return in;
 }
 
@@ -33,6 +33,9 @@ RetargetInputs SliceRetargetInputs(const RetargetInputs& in, int begin, int end)
       out.targets.mutable_position(t, k) = in.targets.position(begin + t, k);
       out.targets.mutable_rotation(t, k) = in.targets.rotation(begin + t, k);
     }
+  }
+  if (in.targets.contact_weights.rows() == T) {
+    out.targets.contact_weights = in.targets.contact_weights.middleRows(begin, n);
   }
   out.targets.ground_shift_z = in.targets.ground_shift_z;
   out.targets.ground_from_contacts = in.targets.ground_from_contacts;

@@ -25,6 +25,7 @@ struct RetargetSetup {
   std::string keypoint_map_file;  // absolute path of the map
   KeypointMap map;
   FootContactOptions contact;
+  TargetOptions targets;  // grounded contact and its ramp
   // The metrics' point sets of the map (its `metrics:` section, parsed once when OpenJob loaded
   // the map): what retarget_metrics, robot_attributes, ikeer_refine, `ikeer eval` and the
   // viewer measure over.

@@ -1,10 +1,12 @@
 #include "retarget/retarget_targets.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "io/error.h"
+#include "retarget/contact_weights.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -15,6 +17,14 @@ double Quantile(std::vector<double>* v, double q) {
   const size_t lo = static_cast<size_t>(std::floor(pos));
   const size_t hi = std::min(lo + 1, v->size() - 1);
   return (*v)[lo] + (pos - static_cast<double>(lo)) * ((*v)[hi] - (*v)[lo]);
+}
+
+// R_z(ψ) · R_calib with ψ the heading (yaw of the x axis) of R · R_calibᵀ: the foot turned as
+// the human's, flat as at calibration.
+Eigen::Matrix3d LevelFoot(const Eigen::Matrix3d& R_WF, const Eigen::Matrix3d& R_WF_calib) {
+  const Eigen::Vector3d x = (R_WF * R_WF_calib.transpose()).col(0);
+  const double psi = std::atan2(x.y(), x.x());
+  return Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_WF_calib;
 }
 
 }  // namespace
@@ -47,7 +57,8 @@ size_t RetargetTargets::FrameIndex(int t) const {
 }
 
 RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScaling& scaling,
-                                       const HumanKeypoints& human, const FootContacts& contacts) {
+                                       const HumanKeypoints& human, const FootContacts& contacts,
+                                       const TargetOptions& options) {
   const int T = human.num_frames();
   const int K = map.num_keypoints();
   for (const Keypoint& kp : map.keypoints()) {
@@ -135,6 +146,26 @@ RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScalin
   out.ground_shift_z = shift;
   for (int t = 0; t < T; ++t) {
     for (int k = 0; k < K; ++k) out.mutable_position(t, k).z() -= shift;
+  }
+
+  // Grounded contact: planted feet on the floor and level, faded in by the ramped weights.
+  out.contact_weights = RampContactWeights(
+      contacts.contacts, ContactRampHalfWidth(options.contact_ramp_s, human.fps()));
+  if (options.ground_feet) {
+    for (int k = 0; k < K; ++k) {
+      const Keypoint& kp = kps[static_cast<size_t>(k)];
+      if (kp.contact_side < 0) continue;
+      for (int t = 0; t < T; ++t) {
+        const double w = out.contact_weights(t, kp.contact_side);
+        if (w <= 0.0) continue;
+        Eigen::Vector3d& p = out.mutable_position(t, k);
+        p.z() = (1.0 - w) * p.z() + w * kp.sole_height;
+        Eigen::Matrix3d& R = out.mutable_rotation(t, k);
+        const Eigen::Quaterniond q_human(R);
+        const Eigen::Quaterniond q_level(LevelFoot(R, kp.R_WF_calib));
+        R = q_human.slerp(w, q_level).normalized().toRotationMatrix();
+      }
+    }
   }
   return out;
 }

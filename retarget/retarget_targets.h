@@ -26,6 +26,15 @@
 //   Δz = median over anchors k and their contact frames t of (p*_z(t, k) − sole_height(k)).
 // Without contact frames Δz uses the 5th percentile over all frames instead; a map without
 // anchors falls back to s_root · human ground height (FootContacts::ground_z).
+// Grounded contact (TargetOptions::ground_feet, default on): on a planted foot the robot's sole
+// rests on the floor, level, whatever the scaled human ankle does (its height varies ~3 cm on
+// contact frames and its roll reaches −12° on real capture, which would push the sole through
+// the floor or the ankle roll to its limit). With w(t) the foot's ramped contact weight
+// (contact_weights.h, ramp TargetOptions::contact_ramp_s), every anchor k on that foot gets
+//   p*_z(t, k)  ← (1 − w) · p*_z(t, k) + w · sole_height(k)          (sole on z = 0)
+//   R*_WF(t, k) ← slerp(R*_WF(t, k), R_z(ψ) · R_WF(calib, k), w)      (foot level)
+// with ψ the heading of R*_WF(t, k) · R_WF(calib, k)ᵀ (the human's foot yaw); x and y stay the
+// scaled human's. Because w ramps, the targets move continuously across a contact change.
 #pragma once
 
 #include <Eigen/Core>
@@ -57,7 +66,10 @@ class RetargetTargets {
   const Eigen::Vector3d* positions(int t) const { return &p_W_[Index(t, 0)]; }
   const Eigen::Matrix3d* rotations(int t) const { return &R_WF_[Index(t, 0)]; }
 
-  double ground_shift_z = 0.0;       // Δz subtracted from every target (m)
+  double ground_shift_z = 0.0;  // Δz subtracted from every target (m)
+  // (T, 2) ramped contact weights w(t, side) of the feet (contact_weights.h): what grounded
+  // the foot targets, and what the contact losses weigh their frames by.
+  Eigen::MatrixXd contact_weights;
   bool ground_from_contacts = true;  // Δz came from contact frames (not a fallback)
   int anchor_samples = 0;            // (frame, anchor) pairs that decided Δz
 
@@ -73,8 +85,15 @@ class RetargetTargets {
   std::vector<Eigen::Matrix3d> R_WR_;  // per frame
 };
 
+// How the targets are grounded (the job's `retarget:` section: ground_feet, contact_ramp_s).
+struct TargetOptions {
+  bool ground_feet = true;      // planted feet: sole on the floor and level (above)
+  double contact_ramp_s = 0.2;  // contact weights ramp over this many seconds around a change
+};
+
 // Throws Error when `human` lacks a joint the map uses or `contacts` has the wrong shape.
 RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScaling& scaling,
-                                       const HumanKeypoints& human, const FootContacts& contacts);
+                                       const HumanKeypoints& human, const FootContacts& contacts,
+                                       const TargetOptions& options = {});
 
 }  // namespace ikeer::retarget

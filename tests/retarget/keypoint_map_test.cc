@@ -78,6 +78,14 @@ io::SmplxMotion RestMotion(int frames) {
   return m;
 }
 
+// The targets as built before grounding (retarget_targets.h): these tests check the
+// calibration, scaling and ground shift, which grounded contact then overrides on the feet.
+TargetOptions Ungrounded() {
+  TargetOptions o;
+  o.ground_feet = false;
+  return o;
+}
+
 // Robot FK at the map's calibration pose with the given root pose.
 RobotData<double> CalibrationFk(const KeypointMap& map, const Eigen::Matrix3d& R_WR,
                                 const Eigen::Vector3d& p_WR) {
@@ -262,8 +270,8 @@ TEST(KeypointMapTest, CalibrationPoseMatchesTheRestPoseTargets) {
   const HumanKeypoints human =
       ComputeHumanKeypoints(motion, SmplxSkeleton::Neutral(), HumanFkOptions::BodyOnly());
   const FootContacts contacts = DetectFootContacts(human);
-  const RetargetTargets targets =
-      ComputeRetargetTargets(map, ComputeHumanScaling(map, human.skeleton()), human, contacts);
+  const RetargetTargets targets = ComputeRetargetTargets(
+      map, ComputeHumanScaling(map, human.skeleton()), human, contacts, Ungrounded());
 
   const Eigen::Matrix3d R_WR = targets.root_rotation(0);
   // The root orientation is the human pelvis orientation (R_JR = I).
@@ -419,7 +427,8 @@ TEST(RetargetTargetsTest, SegmentsAndGroundFollowTheConstruction) {
   // motion, to pin down the vertical shift.
   contacts.contacts.setZero();
   for (int t = 0; t < T; t += 2) contacts.contacts(t, 0) = 1.0;
-  const RetargetTargets targets = ComputeRetargetTargets(map, scaling, human, contacts);
+  const RetargetTargets targets =
+      ComputeRetargetTargets(map, scaling, human, contacts, Ungrounded());
 
   for (int t = 0; t < T; ++t) {
     for (int k = 1; k < map.num_keypoints(); ++k) {
@@ -488,7 +497,10 @@ TEST(RetargetTargetsTest, AsymmetricSubjectStandsLevelOnTheRobot) {
   const HumanKeypoints human = ComputeHumanKeypoints(motion, skeleton, HumanFkOptions::BodyOnly());
   const HumanScaling scaling = ComputeHumanScaling(map, skeleton);
   const FootContacts contacts = DetectFootContacts(human);
-  const RetargetTargets targets = ComputeRetargetTargets(map, scaling, human, contacts);
+  // Ungrounded: grounded contact would put both planted ankles at the sole height anyway; this
+  // is about the calibration, which also holds off the ground.
+  const RetargetTargets targets =
+      ComputeRetargetTargets(map, scaling, human, contacts, Ungrounded());
 
   const int left = map.KeypointIndex("left_ankle");
   const int right = map.KeypointIndex("right_ankle");
@@ -502,7 +514,8 @@ TEST(RetargetTargetsTest, AsymmetricSubjectStandsLevelOnTheRobot) {
   // same stance puts the ankles centimetres apart: the test can fail.
   HumanScaling uncalibrated = scaling;
   for (Eigen::Matrix3d& R : uncalibrated.segment_calibration) R.setIdentity();
-  const RetargetTargets raw = ComputeRetargetTargets(map, uncalibrated, human, contacts);
+  const RetargetTargets raw =
+      ComputeRetargetTargets(map, uncalibrated, human, contacts, Ungrounded());
   EXPECT_GT(std::abs(raw.position(0, left).z() - raw.position(0, right).z()), 0.005);
   std::cout << "asymmetric skeleton at rest: ankle target heights differ by "
             << raw.position(0, left).z() - raw.position(0, right).z() << " m uncalibrated, "
@@ -512,13 +525,13 @@ TEST(RetargetTargetsTest, AsymmetricSubjectStandsLevelOnTheRobot) {
   const HumanKeypoints neutral =
       ComputeHumanKeypoints(RestMotion(1), SmplxSkeleton::Neutral(), HumanFkOptions::BodyOnly());
   const HumanScaling neutral_scaling = ComputeHumanScaling(map, neutral.skeleton());
-  const RetargetTargets at_rest =
-      ComputeRetargetTargets(map, neutral_scaling, neutral, DetectFootContacts(neutral));
+  const RetargetTargets at_rest = ComputeRetargetTargets(map, neutral_scaling, neutral,
+                                                         DetectFootContacts(neutral), Ungrounded());
   EXPECT_NEAR(at_rest.position(0, left).z(), at_rest.position(0, right).z(), 0.002);
   HumanScaling neutral_raw = neutral_scaling;
   for (Eigen::Matrix3d& R : neutral_raw.segment_calibration) R.setIdentity();
   const RetargetTargets rest_raw =
-      ComputeRetargetTargets(map, neutral_raw, neutral, DetectFootContacts(neutral));
+      ComputeRetargetTargets(map, neutral_raw, neutral, DetectFootContacts(neutral), Ungrounded());
   std::cout << "neutral skeleton at rest: ankle target heights differ by "
             << rest_raw.position(0, left).z() - rest_raw.position(0, right).z()
             << " m uncalibrated, " << at_rest.position(0, left).z() - at_rest.position(0, right).z()

@@ -16,6 +16,7 @@
 #include "retarget/metrics/energy_ncc.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
+#include "retarget/robot_kinematics.h"
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/energy_envelope.h"
 #include "retarget/stages/refine_solver.h"
@@ -208,6 +209,60 @@ INSTANTIATE_TEST_SUITE_P(Builtins, LossJacobianTest,
                          ::testing::Values("keypoints", "energy_envelope", "joint_limits",
                                            "joint_velocity", "foot_contact", "skating",
                                            "smoothness", "self_collision"));
+
+// foot_contact weighs each frame's sole heights by the targets' ramped contact weight: the
+// residual of sole point p at frame t is √(weight · w(t, side)) · z, z from the robot's FK (not
+// the loss's FrameKinematics), and a foot with w = 0 adds nothing.
+TEST(FootContact, ResidualsFollowTheRampedContactWeight) {
+  Fixture f;
+  f.targets.contact_weights.resize(f.T, 2);
+  for (int t = 0; t < f.T; ++t) {
+    f.targets.contact_weights(t, 0) = static_cast<double>(t) / (f.T - 1);  // 0 -> 1
+    f.targets.contact_weights(t, 1) = 0.5;
+  }
+  LossRegistry registry;
+  RegisterBuiltinLosses(&registry);
+  const LossInfo* info = registry.Find("foot_contact");
+  ASSERT_NE(info, nullptr);
+  std::unique_ptr<Loss> loss = info->create(curation::DefaultParams(info->params));
+  loss->Bind(f.robot, f.map);
+  ceres::Problem problem;
+  std::vector<ceres::ResidualBlockId> added;
+  LossContext ctx = f.Context(&problem, &added);
+  const double weight = 2.5;
+  loss->AddResiduals(ctx, weight);
+  ASSERT_EQ(added.size(), static_cast<size_t>(f.T));  // the right foot counts on every frame
+
+  std::array<std::vector<int>, 2> sole;  // robot.yaml contact points per side
+  for (const FootDescription& foot : f.robot.feet) {
+    sole[foot.name == "left" ? 0 : 1] = foot.contact_points;
+  }
+  const int nq = f.robot.model.num_q();
+  for (ceres::ResidualBlockId id : added) {
+    std::vector<double*> params;
+    problem.GetParameterBlocksForResidualBlock(id, &params);
+    const int t = static_cast<int>((params[0] - f.x.data()) / ctx.block_size);
+    const double* xt = params[0];
+    RobotData<double> data(f.robot.model);
+    ForwardKinematics(f.robot.model, Eigen::Vector3d(xt[0], xt[1], xt[2]), f.R[t],
+                      Eigen::Map<const Eigen::VectorXd>(xt + 3, nq).eval(), &data);
+    std::vector<double> expected;
+    for (int side = 0; side < 2; ++side) {
+      const double w = f.targets.contact_weights(t, side);
+      if (w <= 0.0) continue;
+      for (int p : sole[static_cast<size_t>(side)]) {
+        const RobotModel::Point& point = f.robot.model.point(p);
+        const double z = TransformPoint(data.X_WB[static_cast<size_t>(point.body)], point.p_BP).z();
+        expected.push_back(std::sqrt(weight * w) * z);
+      }
+    }
+    const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
+    ASSERT_EQ(cost->num_residuals(), static_cast<int>(expected.size())) << "frame " << t;
+    std::vector<double> r(expected.size());
+    ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));
+    for (size_t k = 0; k < r.size(); ++k) EXPECT_NEAR(r[k], expected[k], 1e-9) << "frame " << t;
+  }
+}
 
 TEST(EnergyEnvelope, ResidualsAtTheIterateGiveTwoTTimesOneMinusNcc) {
   Fixture f;

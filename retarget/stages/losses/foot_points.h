@@ -1,6 +1,7 @@
 // The sole points of the robot's feet per human contact column (0 left, 1 right), for the
 // contact losses: a foot's `contact_points` from robot.yaml (its toe and heel when it lists
 // none). Feet named other than "left" / "right" have no contact column and are skipped.
+// ContactWeight: how much a foot counts as planted at a frame, for the contact losses.
 #pragma once
 
 #include <array>
@@ -8,6 +9,7 @@
 
 #include "retarget/robot_description.h"
 #include "retarget/stages/losses/frame_kinematics.h"
+#include "retarget/stages/losses/loss.h"
 
 namespace ikeer::retarget {
 
@@ -25,6 +27,15 @@ inline std::array<std::vector<BodyPoint>, 2> SolePoints(const RobotDescription& 
     }
   }
   return out;
+}
+
+// The contact weight of foot `side` (0 left, 1 right) at sequence frame t: the targets' ramped
+// weight (contact_weights.h), so the losses fade in and out with the grounded foot targets
+// around a contact change; the binary human contact where the targets carry no weights.
+inline double ContactWeight(const LossContext& ctx, int t, int side) {
+  const Eigen::MatrixXd& w = ctx.targets->contact_weights;
+  if (w.rows() == ctx.contacts->rows() && w.cols() == 2) return w(t, side);
+  return (*ctx.contacts)(t, side) > 0.5 ? 1.0 : 0.0;
 }
 
 }  // namespace ikeer::retarget

@@ -1,7 +1,10 @@
 // Loss `skating`: no horizontal sole motion while the human foot is in contact. For every pair
 // of consecutive frames on which the foot is in contact, per sole point
-//   r = (p_xy(t+1) − p_xy(t)) · fps        (m/s, two rows),
-// the skating velocity of metrics.md, squared.
+//   r = √w · (p_xy(t+1) − p_xy(t)) · fps        (m/s, two rows),
+// the skating velocity of metrics.md, squared; w = the smaller of the foot's ramped contact
+// weights at t and t+1 (contact_weights.h), so the term fades in and out around a contact
+// change instead of switching.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -15,8 +18,13 @@ class SoleSlideCost final : public ceres::CostFunction {
  public:
   // `fk`: the loss's scratch, shared by its costs (evaluated one at a time).
   SoleSlideCost(FrameKinematics* fk, std::vector<BodyPoint> points, const Eigen::Matrix3d& R_WR0,
-                const Eigen::Matrix3d& R_WR1, double fps, double sqrt_weight)
-      : fk_(*fk), points_(std::move(points)), R_WR0_(R_WR0), R_WR1_(R_WR1), s_(sqrt_weight * fps) {
+                const Eigen::Matrix3d& R_WR1, double fps, std::vector<double> sqrt_weight)
+      : fk_(*fk),
+        points_(std::move(points)),
+        R_WR0_(R_WR0),
+        R_WR1_(R_WR1),
+        s_(std::move(sqrt_weight)) {
+    for (double& s : s_) s *= fps;  // one per point
     set_num_residuals(2 * static_cast<int>(points_.size()));
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
     mutable_parameter_block_sizes()->push_back(fk_.block_size());
@@ -32,12 +40,12 @@ class SoleSlideCost final : public ceres::CostFunction {
         const Eigen::Vector3d p = fk_.Position(points_[k]);
         for (int a = 0; a < 2; ++a) {
           if (b == 0) residuals[2 * k + a] = 0.0;
-          residuals[2 * k + a] += sign * s_ * p(a);
+          residuals[2 * k + a] += sign * s_[k] * p(a);
         }
         if (jacobians != nullptr && jacobians[b] != nullptr) {
           const Eigen::MatrixXd& J = fk_.Jacobian(points_[k]);
           for (int a = 0; a < 2; ++a) {
-            for (int c = 0; c < n; ++c) jacobians[b][(2 * k + a) * n + c] = sign * s_ * J(a, c);
+            for (int c = 0; c < n; ++c) jacobians[b][(2 * k + a) * n + c] = sign * s_[k] * J(a, c);
           }
         }
       }
@@ -49,7 +57,7 @@ class SoleSlideCost final : public ceres::CostFunction {
   FrameKinematics& fk_;  // the loss's; it outlives the problem
   const std::vector<BodyPoint> points_;
   const Eigen::Matrix3d R_WR0_, R_WR1_;
-  const double s_;
+  std::vector<double> s_;
 };
 
 class SkatingLoss : public Loss {
@@ -63,11 +71,14 @@ class SkatingLoss : public Loss {
     if (!fk_) fk_ = std::make_unique<FrameKinematics>(*ctx.model);
     for (int i = 0; i + 1 < ctx.frames(); ++i) {
       std::vector<BodyPoint> points;
+      std::vector<double> sqrt_w;
       for (int side = 0; side < 2; ++side) {
         const int t = ctx.begin + i;
-        if ((*ctx.contacts)(t, side) > 0.5 && (*ctx.contacts)(t + 1, side) > 0.5) {
+        const double w = std::min(ContactWeight(ctx, t, side), ContactWeight(ctx, t + 1, side));
+        if (w > 0.0) {
           const auto& s = soles[static_cast<size_t>(side)];
           points.insert(points.end(), s.begin(), s.end());
+          sqrt_w.insert(sqrt_w.end(), s.size(), std::sqrt(weight * w));
         }
       }
       if (points.empty()) continue;
@@ -75,7 +86,7 @@ class SkatingLoss : public Loss {
       std::vector<int> bodies;
       for (const BodyPoint& p : points) bodies.push_back(p.body);
       ctx.Add(new SoleSlideCost(fk_.get(), std::move(points), ctx.R_WR[u], ctx.R_WR[u + 1], ctx.fps,
-                                std::sqrt(weight)),
+                                std::move(sqrt_w)),
               {ctx.x[u], ctx.x[u + 1]}, ctx.SpansMoving(bodies));
     }
   }
