@@ -176,9 +176,9 @@ metrics:
             left_shoulder, right_shoulder, left_elbow, right_elbow, left_wrist, right_wrist]
   # Jerk: the tracked points of the hands and feet.
   jerk: [left_wrist, right_wrist, left_ankle, right_ankle]
-  # The upper-body motion energy E_m: the tracked points of these keypoints, stacked, in the
-  # world frame (the energy_envelope loss, ikeer_refine's ncc_before / ncc_after and
-  # retarget_metrics' ncc_robot all use it).
+  # The upper-body motion energy E_m: the tracked points of these keypoints, stacked, relative
+  # to the pelvis (p - p_WR: gestures, not root sway or shake; the energy_envelope loss,
+  # ikeer_refine's ncc_before / ncc_after and retarget_metrics' ncc_robot all use it).
   energy: [torso, left_shoulder, left_elbow, left_wrist, right_shoulder, right_elbow, right_wrist]
   # Align and L1 diversity: the robot links (or robot.yaml points) standing for the upper-body
   # joints U, pelvis-relative; `keypoint` gives the human joint (its BEAT2 mean speed

@@ -21,7 +21,7 @@ Eigen::MatrixXd UpperBodySignal(const RobotModel& model, const KeypointMap& map,
     for (size_t i = 0; i < sets.energy.size(); ++i) {
       const Keypoint& kp = map.keypoint(sets.energy[i]);
       m.block<1, 3>(t, 3 * static_cast<int>(i)) =
-          TransformPoint(data.X_WB[static_cast<size_t>(kp.body)], kp.p_BP).transpose();
+          (TransformPoint(data.X_WB[static_cast<size_t>(kp.body)], kp.p_BP) - p_WR).transpose();
     }
   }
   return m;

@@ -1,12 +1,14 @@
 // The upper-body motion signal and its energy E_m (method.md, metrics.md), in one place so that
 // ikeer_refine (ncc_before / ncc_after) and retarget_metrics (ncc_robot) report the quantity the
 // energy_envelope loss optimises:
-//   m(t)  = the world positions of the tracked points (a link origin or a robot.yaml point
-//           each) of the keypoint map's `metrics.energy` keypoints, stacked: (T, 3 K);
+//   m(t)  = the positions of the tracked points (a link origin or a robot.yaml point each) of
+//           the keypoint map's `metrics.energy` keypoints relative to the pelvis
+//           (p_W − p_WR, world axes), stacked: (T, 3 K);
 //   E_m   = MotionEnergy(m, fps) (energy_ncc.h; the loss uses the interior frames only);
 //   NCC   = Ncc(E_m, E_a).
-// The signal is in the world frame W (the robot's translation counts as motion). The
-// energy_envelope loss takes the same keypoints (its `keypoints` parameter, empty by default).
+// The signal is pelvis-relative, so the root's translation (sway, and any shake the
+// refinement adds) is not motion energy: E_m measures gestures. The energy_envelope loss
+// takes the same keypoints (its `keypoints` parameter, empty by default) and the same frame.
 //
 //   const MetricPointSets& sets = map.metrics();   // or the job's RetargetSetup::metrics()
 //   const double ncc = UpperBodyEnergyNcc(robot.model, map, sets, trajectory, seq.audio_energy);

@@ -14,6 +14,8 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/keypoint_tasks.h"
 #include "retarget/metrics/energy_ncc.h"
+#include "retarget/metrics/metric_point_sets.h"
+#include "retarget/metrics/upper_body_energy.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
@@ -320,6 +322,38 @@ TEST(EnergyEnvelope, ResidualsAtTheIterateGiveTwoTTimesOneMinusNcc) {
   const Eigen::VectorXd e_m = InteriorMotionEnergy(m, 30.0);
   const Eigen::VectorXd e_a = f.energy.segment(1, n);
   EXPECT_NEAR(Ncc(e_m, e_a), ncc, 1e-12);
+}
+
+// E_m is pelvis-relative: a robot that holds its pose while its root shakes (1 cm jitter per
+// frame, the kind the refinement added at contact flips) has no motion energy, in the loss's
+// signal (PointSignal) and in the metric's (UpperBodySignal) alike.
+TEST(EnergyEnvelope, RootShakeIsNoMotionEnergy) {
+  Fixture f;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  const int nq = f.robot.model.num_q();
+  RobotTrajectory traj;
+  traj.p_WR.resize(f.T, 3);
+  traj.q = Eigen::MatrixXd::Zero(f.T, nq);
+  for (int t = 0; t < f.T; ++t) {
+    traj.p_WR.row(t) << u(rng), u(rng), 0.75 + u(rng);
+    traj.q.row(t) = f.map.calibration_q().transpose();
+    traj.R_WR.push_back(Eigen::Quaterniond::Identity());
+  }
+  std::vector<BodyPoint> pts;
+  const MetricPointSets sets = LoadMetricPointSets(f.map, f.robot);
+  for (int k : sets.energy) pts.push_back({f.map.keypoint(k).body, f.map.keypoint(k).p_BP});
+  const Eigen::MatrixXd m = PointSignal(f.robot.model, pts, traj);
+  const Eigen::MatrixXd m_metric = UpperBodySignal(f.robot.model, f.map, sets, traj);
+  ASSERT_EQ(m.cols(), m_metric.cols());
+  for (int t = 1; t < f.T; ++t) {
+    EXPECT_LT((m.row(t) - m.row(0)).norm(), 1e-12);
+    EXPECT_LT((m_metric.row(t) - m_metric.row(0)).norm(), 1e-12);
+  }
+  EXPECT_LT(InteriorMotionEnergy(m, 30.0).norm(), 1e-9);
+  // And moving a wrist does count: the signal is not constant by construction.
+  traj.q(4, f.robot.model.JointIndex("left_elbow_joint")) += 0.3;
+  EXPECT_GT((PointSignal(f.robot.model, pts, traj).row(4) - m.row(4)).norm(), 0.01);
 }
 
 // self_collision's residuals are the hinge margin − d of the collision model's own pair

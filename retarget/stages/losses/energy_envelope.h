@@ -1,5 +1,6 @@
 // The IK-EER energy-envelope loss (method.md) and its alignment score with the audio:
-//   E_m(t) = ‖(m_{t+1} − m_{t−1}) / (2Δt)‖₂   (m: the stacked positions of a set of keypoints)
+//   E_m(t) = ‖(m_{t+1} − m_{t−1}) / (2Δt)‖₂   (m: the stacked positions of a set of keypoints,
+//                                              relative to the pelvis: p_k − p_WR)
 //   NCC    = (1/T) Σ_t z_m(t) z_a(t),          z: z-normalisation (mean 0, population std 1)
 // evaluated on the interior frames t = 1 .. T−2 (where the central difference exists). z and
 // NCC are the metric's (retarget/metrics/energy_ncc.h); only the interior E_m is loss-specific.
@@ -27,7 +28,10 @@
 
 namespace ikeer::retarget {
 
-// m(t): the stacked world positions of `points` along `trajectory`, (T, 3 · points).
+// m(t): the stacked positions of `points` relative to the pelvis (p_W − p_WR, world axes)
+// along `trajectory`, (T, 3 · points). Pelvis-relative so that E_m, and the energy envelope's
+// NCC gain, come from gestures: measured in the world frame the root's shake counted as motion
+// energy, and the loss bought NCC with it (root jerk 31 m/s³ against 2.5 without the term).
 Eigen::MatrixXd PointSignal(const RobotModel& model, const std::vector<BodyPoint>& points,
                             const RobotTrajectory& trajectory);
 

@@ -2,8 +2,10 @@
 // the choice of fixing (μ, σ) per outer iteration are in energy_envelope.h. Residual of
 // interior window frame t, touching x_{t−1} and x_{t+1}:
 //   r_t = √w ((‖v_t‖ − μ) / σ − z_a(t)),   v_t = (m(x_{t+1}) − m(x_{t−1})) · fps / 2,
-//   ∂r_t/∂x_{t±1} = ± √w / σ · fps / 2 · Σ_k v̂_{t,k}ᵀ J_k(x_{t±1}),
-// with J_k the position Jacobian of keypoint k and v̂ = v / ‖v‖ (0 when v = 0).
+//   ∂r_t/∂x_{t±1} = ± √w / σ · fps / 2 · Σ_k v̂_{t,k}ᵀ (J_k(x_{t±1}) − [I₃ 0]),
+// with m the keypoints' positions relative to the pelvis (p_k − p_WR, energy_envelope.h), J_k
+// the position Jacobian of keypoint k (its first three columns, ∂p_k/∂p_WR = I₃, cancel) and
+// v̂ = v / ‖v‖ (0 when v = 0).
 #include <cmath>
 #include <memory>
 
@@ -46,10 +48,16 @@ class EnergyCost final : public ceres::CostFunction {
       fk_.Update(b == 0 ? R_WR0_ : R_WR1_, x[b]);
       const double sign = b == 0 ? -1.0 : 1.0;
       for (size_t k = 0; k < K; ++k) {
-        const Eigen::Vector3d p = fk_.Position(points_[k]);
+        // Pelvis-relative: the root's translation is not gesture.
+        const Eigen::Vector3d p =
+            fk_.Position(points_[k]) - Eigen::Vector3d(x[b][0], x[b][1], x[b][2]);
         if (b == 0) v_.segment<3>(3 * static_cast<int>(k)).setZero();
         v_.segment<3>(3 * static_cast<int>(k)) += sign * half_fps_ * p;
-        if (jac) J_[static_cast<size_t>(b)][k] = fk_.Jacobian(points_[k]);
+        if (jac) {
+          Eigen::MatrixXd& J = J_[static_cast<size_t>(b)][k];
+          J = fk_.Jacobian(points_[k]);
+          J.leftCols<3>() -= Eigen::Matrix3d::Identity();
+        }
       }
     }
     const double e = v_.norm();
@@ -115,9 +123,11 @@ class EnergyEnvelopeLoss : public Loss {
     FrameKinematics fk(*ctx.model);
     Eigen::MatrixXd m(n, 3 * static_cast<int>(points_.size()));
     for (int i = 0; i < n; ++i) {
-      fk.Update(ctx.R_WR[static_cast<size_t>(i)], ctx.x[static_cast<size_t>(i)]);
+      const double* xi = ctx.x[static_cast<size_t>(i)];
+      fk.Update(ctx.R_WR[static_cast<size_t>(i)], xi);
       for (size_t k = 0; k < points_.size(); ++k) {
-        m.block<1, 3>(i, 3 * static_cast<int>(k)) = fk.Position(points_[k]).transpose();
+        m.block<1, 3>(i, 3 * static_cast<int>(k)) =
+            (fk.Position(points_[k]) - Eigen::Vector3d(xi[0], xi[1], xi[2])).transpose();
       }
     }
     const Eigen::VectorXd e_m = InteriorMotionEnergy(m, ctx.fps);
@@ -159,7 +169,8 @@ Eigen::MatrixXd PointSignal(const RobotModel& model, const std::vector<BodyPoint
     x.tail(model.num_q()) = trajectory.q.row(t).transpose();
     fk.Update(trajectory.R_WR[static_cast<size_t>(t)].toRotationMatrix(), x.data());
     for (size_t k = 0; k < points.size(); ++k) {
-      m.block<1, 3>(t, 3 * static_cast<int>(k)) = fk.Position(points[k]).transpose();
+      m.block<1, 3>(t, 3 * static_cast<int>(k)) =
+          (fk.Position(points[k]) - x.head<3>()).transpose();
     }
   }
   return m;
