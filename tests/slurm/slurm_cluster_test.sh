@@ -184,7 +184,9 @@ wait_for 60 "slurmd to register (node idle)" node_idle
 log "cluster up: slurmctld :$CTLD_PORT, slurmd :$SLURMD_PORT, conf $SLURM_CONF"
 
 # ---- corpus, job, single-process reference --------------------------------------------------
-"$IKEER" make-demo-corpus --out "$W/corpus" --sequences 9 --seconds 30 --seed 5 >/dev/null
+# 60 s sequences: part 2 must catch a task mid-run; with 30 s ones the refinement (faster since
+# the calibrated targets of #13) finished a 3-sequence task between two polls of its ledger.
+"$IKEER" make-demo-corpus --out "$W/corpus" --sequences 9 --seconds 60 --seed 5 >/dev/null
 JOB="$W/job.yaml"
 {
   echo "name: slurm_test"
