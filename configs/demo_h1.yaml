@@ -16,9 +16,7 @@ stages:
   - stage: retarget_targets
   - stage: ik_init
   - stage: ikeer_refine
-  - stage: robot_attributes
-    params:
-      reach_keypoints: [left_hand, right_hand]   # the H1 has no wrists
+  - stage: robot_attributes   # reach: the map's keypoints tracking the human wrists (left_hand, right_hand)
   - stage: retarget_metrics
 trim: {policy: trim, min_piece_s: 4.0, margin_s: 0.5}
 output:

@@ -89,11 +89,10 @@ class RobotAttributesStage : public curation::Stage {
 
     // Reachability: one map per reach keypoint, built for the point that keypoint tracks (a
     // named point or a link origin, as the keypoint map names it).
-    reach_names_ = p.GetStringList("reach_keypoints");
+    reach_keypoints_ = map_->ResolveKeypoints(p.GetStringList("reach_keypoints"));
     std::vector<std::string> effectors;
-    for (const std::string& name : reach_names_) {
-      const int k = map_->KeypointIndex(name);
-      reach_keypoints_.push_back(k);
+    for (const int k : reach_keypoints_) {
+      reach_names_.push_back(map_->keypoint(k).name);
       effectors.push_back(map_->keypoint(k).robot);
     }
     if (!effectors.empty()) {
@@ -372,8 +371,9 @@ curation::StageInfo RobotAttributesStageInfo() {
               "capsule penetration deeper than this is a self-collision (ProtoMotions 5 cm)")
       .Int("self_collision_max_frames", 0, 0, 1000000,
            "drop when more frames than this self-collide (ProtoMotions: any)")
-      .StringList("reach_keypoints", {"left_wrist", "right_wrist"},
-                  "keypoints (of the keypoint map) whose scaled human targets must be in reach")
+      .StringList("reach_keypoints", {"human_wrists"},
+                  "keypoints (of the keypoint map) whose scaled human targets must be in reach; "
+                  "human_wrists = those tracking the human wrists; [] = no reach check")
       .Double("max_unreachable_fraction", 0.1, 0.0, 1.0,
               "drop when more than this fraction of frames has a reach target outside the "
               "reachability map (IK-EER Fig. 2 idea; no peer threshold)")

@@ -1,5 +1,7 @@
 #include "retarget/keypoint_map.h"
 
+#include <algorithm>
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -266,6 +268,22 @@ KeypointMap KeypointMap::Load(const std::filesystem::path& yaml_path,
   }
   map.metrics_ = ParseMetricPointSets(root["metrics"], map, robot);  // needs the keypoints above
   return map;
+}
+
+std::vector<int> KeypointMap::ResolveKeypoints(const std::vector<std::string>& names) const {
+  std::vector<int> out;
+  for (const std::string& name : names) {
+    const bool is_keypoint = std::any_of(keypoints_.begin(), keypoints_.end(),
+                                         [&](const Keypoint& k) { return k.name == name; });
+    if (name != "human_wrists" || is_keypoint) {
+      out.push_back(KeypointIndex(name));
+      continue;
+    }
+    for (int j : {smplx_joint::kLeftWrist, smplx_joint::kRightWrist}) {
+      if (const int k = KeypointTracking(j); k >= 0) out.push_back(k);
+    }
+  }
+  return out;
 }
 
 int KeypointMap::KeypointIndex(const std::string& name) const {

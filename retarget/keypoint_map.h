@@ -136,6 +136,18 @@ class KeypointMap {
 
   // Index of keypoint `name`; throws Error naming it and the file.
   int KeypointIndex(const std::string& name) const;
+  // The first keypoint that tracks SMPL-X joint `human_joint`, or -1 (e.g. the robot point
+  // standing for the human wrist, whatever the robot calls it).
+  int KeypointTracking(int human_joint) const {
+    for (size_t k = 0; k < keypoints_.size(); ++k) {
+      if (keypoints_[k].human_joint == human_joint) return static_cast<int>(k);
+    }
+    return -1;
+  }
+  // `names` as keypoint indices (Error naming an unknown one), where the name `human_wrists`
+  // (unless a keypoint is called so) stands for the keypoints tracking the human's left and
+  // right wrists, those the map has, whatever the robot calls them.
+  std::vector<int> ResolveKeypoints(const std::vector<std::string>& names) const;
   // The weights of every keypoint for `stage`; throws Error when the file has no such stage.
   std::vector<KeypointWeights> Weights(const std::string& stage) const;
 

@@ -170,14 +170,12 @@ void AddKeypointMarkers(const retarget::RobotModel& model, const retarget::Keypo
       {"left_wrist", &robot->marker_left_hand},
       {"right_wrist", &robot->marker_right_hand}};
   for (const auto& [joint, marker] : wanted) {
-    const int j = retarget::SmplxJointIndex(joint);
-    for (const retarget::Keypoint& k : map.keypoints()) {
-      if (k.human_joint != j) continue;
-      // The tracked point is given in its body's frame, which is the body's own link frame.
-      const std::string& link = model.bodies().at(static_cast<size_t>(k.body)).link;
-      *marker = {LinkSlot(model, robot, link), k.p_BP.cast<float>()};
-      break;
-    }
+    const int index = map.KeypointTracking(retarget::SmplxJointIndex(joint));
+    if (index < 0) continue;
+    const retarget::Keypoint& k = map.keypoint(index);
+    // The tracked point is given in its body's frame, which is the body's own link frame.
+    const std::string& link = model.bodies().at(static_cast<size_t>(k.body)).link;
+    *marker = {LinkSlot(model, robot, link), k.p_BP.cast<float>()};
   }
 }
 

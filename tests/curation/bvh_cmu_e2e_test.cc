@@ -97,6 +97,32 @@ TEST_F(CmuPipelineTest, BothClipsRunThroughTheShippedJob) {
   }
 }
 
+// The same clips onto the H1 (no wrists, single-axis ankles) and the T1, by configuration only:
+// the robot and its SMPL-X keypoint map; the CMU skeleton map is the same for every robot.
+TEST_F(CmuPipelineTest, TheClipsRetargetOntoTheH1AndT1ByConfiguration) {
+  for (const auto& [robot, map] :
+       {std::pair{"unitree_h1", "h1_smplx"}, {"booster_t1", "t1_smplx"}}) {
+    SCOPED_TRACE(robot);
+    const fs::path out = *dir_ / (std::string("run_") + robot);
+    const testing::CommandResult r = testing::RunIkeer(
+        "run " + (testing::SourceDir() / "configs/bvh_cmu_g1.yaml").string() +
+        " --set corpus.path=" + Corpus() + " --set robot=" +
+        (testing::SourceDir() / "configs/robots" / robot / "robot.yaml").string() +
+        " --set retarget.keypoint_map=" +
+        (testing::SourceDir() / "configs/keypoint_maps" / (std::string(map) + ".yaml")).string() +
+        " --out " + out.string() + " --progress none");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    int kept = 0;
+    for (const std::string& line : testing::ReadLines(out / "manifest.jsonl")) {
+      const json s = json::parse(line);
+      ++kept;
+      EXPECT_EQ(s["metrics"]["retarget_metrics"]["joint_violation_frames"].get<double>(), 0.0);
+      EXPECT_TRUE(std::isfinite(s["metrics"]["retarget_metrics"]["g_mpjpe_m"].get<double>()));
+    }
+    EXPECT_GE(kept, 1);
+  }
+}
+
 TEST_F(CmuPipelineTest, OneEvaluationFileIsPointedAtTheClipsWithSet) {
   const fs::path out = *dir_ / "eval";
   const testing::CommandResult r = testing::RunIkeer(

@@ -78,7 +78,8 @@ std::unique_ptr<curation::Params> StageParams(const curation::JobConfig& job,
 
 struct ReachSetup {
   filters::ReachabilityOptions options;
-  std::vector<std::string> keypoints = {"left_wrist", "right_wrist"};  // of the keypoint map
+  // Of the keypoint map; human_wrists: the keypoints tracking the human wrists.
+  std::vector<std::string> keypoints = {"human_wrists"};
 };
 
 // robot_attributes' reach_* parameters when that stage declares them (it is the stage whose
@@ -409,11 +410,11 @@ int Run(const Args& args) {
 
   const ReachSetup setup = ReadReachSetup(job, registry);
   const retarget::KeypointMap& map = resources.retarget->map;
-  std::vector<int> keypoints;
-  std::vector<std::string> effectors;
-  for (const std::string& name : setup.keypoints) {
-    keypoints.push_back(map.KeypointIndex(name));
-    effectors.push_back(map.keypoint(keypoints.back()).robot);
+  const std::vector<int> keypoints = map.ResolveKeypoints(setup.keypoints);
+  std::vector<std::string> names, effectors;
+  for (const int k : keypoints) {
+    names.push_back(map.keypoint(k).name);
+    effectors.push_back(map.keypoint(k).robot);
   }
   Check(!keypoints.empty(), "no reach keypoints configured (robot_attributes.reach_keypoints)");
 
@@ -450,7 +451,7 @@ int Run(const Args& args) {
     fraction[e] = human.frames > 0 ? static_cast<double>(outside) / human.frames : 0.0;
     const std::string bt = effectors[e] + ".bt";
     maps->WriteBt(static_cast<int>(e), dir / bt);
-    effector_rows.push_back({{"keypoint", setup.keypoints[e]},
+    effector_rows.push_back({{"keypoint", names[e]},
                              {"point", effectors[e]},
                              {"bt", bt},
                              {"leaves", maps->tree(static_cast<int>(e)).getNumLeafNodes()},
@@ -478,12 +479,11 @@ int Run(const Args& args) {
       {"frames_any_outside", any},
       {"fraction_any_outside", human.frames > 0 ? static_cast<double>(any) / human.frames : 0.0},
       {"effectors", effector_rows}};
-  io::WriteFileAtomically(dir / "workspace.svg",
-                          RenderSvg(*maps, setup.keypoints, human, inside, fraction));
+  io::WriteFileAtomically(dir / "workspace.svg", RenderSvg(*maps, names, human, inside, fraction));
   io::WriteFileAtomically(dir / "workspace.json", summary.dump(2) + "\n");
 
   for (size_t e = 0; e < keypoints.size(); ++e) {
-    std::cout << "  " << setup.keypoints[e] << " (" << effectors[e]
+    std::cout << "  " << names[e] << " (" << effectors[e]
               << "): " << curation::FormatFixed(100.0 * fraction[e], 1) << " % of " << human.frames
               << " frames outside, " << (dir / (effectors[e] + ".bt")).string() << "\n";
   }
