@@ -80,9 +80,16 @@ const ParamDecls& RetargetDecls() {
         .Bool("ground_feet", defaults.ground_feet,
               "on contact frames the robot's foot targets rest level on the floor (sole height "
               "and yaw), not at the scaled human ankle's height and roll")
+        .Bool("pin_feet", defaults.pin_feet,
+              "on contact frames the robot's foot targets stay where the plant is (mean x, y "
+              "and heading over the contact), not sliding with the scaled human ankle")
         .Double("contact_ramp_s", defaults.contact_ramp_s, 0.0, 5.0,
                 "the contact weights (grounded foot targets, foot_contact and skating losses) "
-                "ramp over this many seconds around each contact change (0: switch)");
+                "ramp over this many seconds around each contact change (0: switch)")
+        .Double("root_smoothing_s", defaults.root_smoothing_s, 0.0, 5.0,
+                "the human root (pelvis) orientation the robot inherits is low-passed over "
+                "this many seconds (triangular window; 0: as captured): mocap jitter in it "
+                "otherwise shakes the root");
     return d;
   }();
   return decls;
@@ -177,14 +184,15 @@ void ApplyOverride(YAML::Node root, const Override& o, Diagnostics* d) {
     const std::string& seg = o.path[i];
     walked += (walked.empty() ? "" : ".") + seg;
     if (node.IsSequence()) {
-      // Stages are addressed by id (or stage name), or by index.
+      // Stages are addressed by id (or stage name), losses by loss name, both by index.
       YAML::Node found;
       bool matched = false;
       for (size_t k = 0; k < node.size(); ++k) {
         YAML::Node e = node[k];
         if (std::to_string(k) == seg ||
             (e.IsMap() && ((e["id"] && e["id"].Scalar() == seg) ||
-                           (!e["id"] && e["stage"] && e["stage"].Scalar() == seg)))) {
+                           (!e["id"] && e["stage"] && e["stage"].Scalar() == seg) ||
+                           (e["loss"] && e["loss"].IsScalar() && e["loss"].Scalar() == seg)))) {
           found.reset(e);
           matched = true;
           break;
@@ -550,6 +558,8 @@ JobConfig LoadJobConfig(const std::string& file, const std::vector<std::string>&
     job.retarget.contact_max_step_m = p.GetDouble("contact_max_step_m");
     job.retarget.contact_height_band_m = p.GetDouble("contact_height_band_m");
     job.retarget.ground_feet = p.GetBool("ground_feet");
+    job.retarget.pin_feet = p.GetBool("pin_feet");
+    job.retarget.root_smoothing_s = p.GetDouble("root_smoothing_s");
     job.retarget.contact_ramp_s = p.GetDouble("contact_ramp_s");
     if (!job.robot.empty() && fs::exists(job.robot)) {
       job.retarget.keypoint_map =

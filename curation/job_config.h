@@ -17,7 +17,9 @@
 //   robot: robots/unitree_g1_29dof/robot.yaml
 //   retarget: {keypoint_map: keypoint_maps/g1_smplx.yaml,   # robot <- human correspondence
 //              contact_max_step_m: 0.01, contact_height_band_m: 0.025,  # human foot contacts
-//              ground_feet: true, contact_ramp_s: 0.2}   # grounded, ramped robot foot targets
+//              ground_feet: true, pin_feet: true,        # grounded, pinned,
+//              contact_ramp_s: 0.2,                        # ramped robot foot targets
+//              root_smoothing_s: 0.2}                      # the inherited root orientation
 //   human:    {body_model: ""}               # SMPL-X .npz; empty = built-in neutral skeleton
 //   plugins:  [path/to/libmy_plugin.so]
 //   stages:
@@ -89,6 +91,8 @@ struct RetargetConfig {
   double contact_max_step_m = 0.01;      // largest foot joint step per frame at 30 fps (m)
   double contact_height_band_m = 0.025;  // largest distance from the joint's ground level (m)
   bool ground_feet = true;               // planted robot feet: sole on the floor, level
+  bool pin_feet = true;                  // planted robot feet held still horizontally
+  double root_smoothing_s = 0.2;         // the human root orientation low-passed over this long
   double contact_ramp_s = 0.2;           // contact weights ramp over this long around a change
 };
 

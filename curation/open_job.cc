@@ -62,6 +62,8 @@ OpenedJob OpenJob(JobRegistries registries, const OpenJobOptions& options) {
     setup->contact.max_step_m = c.retarget.contact_max_step_m;
     setup->contact.height_band_m = c.retarget.contact_height_band_m;
     setup->targets.ground_feet = c.retarget.ground_feet;
+    setup->targets.pin_feet = c.retarget.pin_feet;
+    setup->targets.root_smoothing_s = c.retarget.root_smoothing_s;
     setup->targets.contact_ramp_s = c.retarget.contact_ramp_s;
     try {
       setup->map = retarget::KeypointMap::Load(c.retarget.keypoint_map, *robot);

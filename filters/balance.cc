@@ -172,18 +172,19 @@ Eigen::Vector2d ZeroMomentPoint(const CentroidalMotion& m, int t, double gravity
 
 namespace {
 
-double MaxDefined(const std::vector<double>& v) {
+// The largest finite value; NaN when there is none.
+double MaxFinite(const std::vector<double>& v) {
   double out = std::numeric_limits<double>::quiet_NaN();
   for (double x : v) {
-    if (!std::isnan(x) && (std::isnan(out) || x > out)) out = x;
+    if (std::isfinite(x) && (std::isnan(out) || x > out)) out = x;
   }
   return out;
 }
 
 }  // namespace
 
-double BalanceTrace::zmp_outside_max() const { return MaxDefined(zmp_outside); }
-double BalanceTrace::com_outside_max() const { return MaxDefined(com_outside); }
+double BalanceTrace::zmp_outside_max() const { return MaxFinite(zmp_outside); }
+double BalanceTrace::com_outside_max() const { return MaxFinite(com_outside); }
 
 BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
                             const retarget::RobotTrajectory& traj, double contact_height_m) {
@@ -221,6 +222,7 @@ BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
     const Eigen::Vector2d p_zmp = ZeroMomentPoint(centroidal, t);
     out.zmp_outside[t] = p_zmp.allFinite() ? SignedDistanceToConvexPolygon(hull, p_zmp)
                                            : std::numeric_limits<double>::infinity();
+    if (!p_zmp.allFinite()) ++out.unloaded_frames;
   }
   return out;
 }

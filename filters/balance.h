@@ -80,7 +80,12 @@ double SignedDistanceToConvexPolygon(const std::vector<Eigen::Vector2d>& hull,
 struct BalanceTrace {
   std::vector<double> zmp_outside, com_outside;  // T each (m)
   int support_frames = 0;                        // frames with a foot in contact
-  double zmp_outside_max() const;                // max over support frames; NaN when none
+  // Support frames on which the ZMP does not exist (zmp_outside = +inf): the CoM falls at g or
+  // faster, so the feet carry no load (a jump's take-off and landing frames on real mocap).
+  int unloaded_frames = 0;
+  // Max over the support frames with a ZMP (the unloaded ones are counted above, not here: a
+  // single +inf would hide every other frame's margin); NaN when there are none.
+  double zmp_outside_max() const;
   double com_outside_max() const;
 };
 BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,

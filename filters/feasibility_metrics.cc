@@ -75,9 +75,13 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot, const Collis
   (*m)["sliding_frac"] = F > 0 ? retarget::FootSlidingDuration(toes, foot_contacts) : kNaN;
   (*m)["contact_preservation"] =
       F > 0 ? retarget::ContactPreservation(sole_z, foot_contacts) : kNaN;
-  (*m)["zmp_margin_max_m"] =
-      T > 0 ? MeasureBalance(robot, labelled, retarget::kSkatingHeightThreshold).zmp_outside_max()
-            : kNaN;
+  if (T > 0) {
+    const BalanceTrace balance = MeasureBalance(robot, labelled, retarget::kSkatingHeightThreshold);
+    (*m)["zmp_margin_max_m"] = balance.zmp_outside_max();
+    (*m)["zmp_unloaded_frac"] = static_cast<double>(balance.unloaded_frames) / T;
+  } else {
+    (*m)["zmp_margin_max_m"] = (*m)["zmp_unloaded_frac"] = kNaN;
+  }
 }
 
 }  // namespace ikeer::filters

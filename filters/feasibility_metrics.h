@@ -15,7 +15,10 @@
 //   contact_preservation             contact frames on which every contact foot's lowest sole
 //                                    point is within 2 cm of the floor
 //   zmp_margin_max_m                 the largest distance of the ZMP outside the support polygon
-//                                    of the contact feet (m; <= 0: always inside, by that much)
+//                                    of the contact feet (m; <= 0: always inside, by that much),
+//                                    over the frames where a ZMP exists
+//   zmp_unloaded_frac                contact frames without a ZMP (the CoM falls at >= g: the
+//                                    feet carry no load, a jump's take-off or landing), of all
 // Contact labels: the trajectory's (the retargeting solved for them; robot.yaml feet "left" and
 // "right" are columns 0 and 1). NaN where a figure is undefined (no contact frame, no
 // collision model).

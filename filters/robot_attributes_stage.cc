@@ -249,6 +249,7 @@ class RobotAttributesStage : public curation::Stage {
       longest = std::max(longest, run.size());
     }
     m["balance_support_frac"] = T > 0 ? static_cast<double>(balance.support_frames) / T : 0.0;
+    m["zmp_unloaded_frac"] = T > 0 ? static_cast<double>(balance.unloaded_frames) / T : 0.0;
     m["com_outside_max_m"] = com_max;
     m["zmp_margin_max_m"] = zmp_max;
     m["balance_outside_max_s"] = longest / fps;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "io/error.h"
@@ -21,16 +22,24 @@ Eigen::MatrixXd RampContactWeights(const Eigen::MatrixXd& contacts, int half_wid
     throw Error("contact ramp: half width " + std::to_string(half_width) + " is negative");
   }
   const int T = static_cast<int>(contacts.rows());
-  const int r = half_width;
+  const double steps = static_cast<double>(half_width + 1);
   Eigen::MatrixXd w = Eigen::MatrixXd::Zero(contacts.rows(), contacts.cols());
-  if (T == 0) return w;
+  constexpr int kFar = std::numeric_limits<int>::max() / 2;
   for (Eigen::Index c = 0; c < contacts.cols(); ++c) {
+    // Two sweeps give every frame its distance to the nearest frame off contact.
+    std::vector<int> d(static_cast<size_t>(T), kFar);
+    int last = -kFar;
     for (int t = 0; t < T; ++t) {
-      double sum = 0.0;
-      for (int d = -r; d <= r; ++d) {
-        sum += contacts(std::clamp(t + d, 0, T - 1), c) > 0.5 ? 1.0 : 0.0;
-      }
-      w(t, c) = sum / static_cast<double>(2 * r + 1);
+      if (contacts(t, c) <= 0.5) last = t;
+      d[static_cast<size_t>(t)] = t - last;
+    }
+    last = kFar;
+    for (int t = T - 1; t >= 0; --t) {
+      if (contacts(t, c) <= 0.5) last = t;
+      d[static_cast<size_t>(t)] = std::min(d[static_cast<size_t>(t)], last - t);
+    }
+    for (int t = 0; t < T; ++t) {
+      w(t, c) = std::min(1.0, static_cast<double>(d[static_cast<size_t>(t)]) / steps);
     }
   }
   return w;

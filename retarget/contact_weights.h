@@ -5,12 +5,17 @@
 // frame, and the refinement follows it with a step of the pelvis (8–10 mm at a flip on real
 // co-speech motion, 74 flips in 64 s).
 //
-//   w(t, side) = (1 / (2r + 1)) Σ_{d = −r..r} c(clamp(t + d, 0, T − 1), side)
+// The ramp lies inside the contact: with d(t) the distance in frames from t to the nearest
+// frame on which the foot is not in contact (the sequence's ends do not count as one),
 //
-// a centred moving average of the 0/1 contacts over 2r + 1 frames, r = round(ramp_s · fps / 2)
+//   w(t, side) = c(t, side) · min(1, d(t) / (r + 1)),   r = round(ramp_s · fps / 2)
+//
 // (ramp_s = 0: r = 0, the binary contacts). Properties: w ∈ [0, 1]; |w(t + 1) − w(t)| <=
-// 1 / (2r + 1); w = 1 where the foot is planted on all of t − r .. t + r and 0 where it is off
-// on all of them, so long contacts keep their full weight and long swings none.
+// 1 / (r + 1); w = 0 on every frame the foot is off the floor and 1 deeper than r frames
+// inside a contact. The ramp used to be centred on the change (a moving average), which kept
+// a lifting foot's target pressed towards the floor for r frames after the human foot had
+// left it: on real mocap those frames were robot feet sliding on the floor at ~1 m/s, a third
+// of the measured skating.
 #pragma once
 
 #include <Eigen/Core>

@@ -7,6 +7,8 @@
 
 #include "io/error.h"
 #include "retarget/contact_weights.h"
+#include "retarget/foot_pinning.h"
+#include "retarget/root_smoothing.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -88,11 +90,18 @@ RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScalin
   RetargetTargets out(human.fps(), T, K);
   const std::vector<Keypoint>& kps = map.keypoints();
   const int root_joint = kps[static_cast<size_t>(map.root())].human_joint;
+  // The root joint's orientation, low-passed (root_smoothing.h): everything hanging from it —
+  // the root the robot inherits, the rigid hips and torso — follows the smoothed one.
+  const std::vector<Eigen::Matrix3d> R_WJroot = SmoothRootOrientation(
+      human, root_joint, RootSmoothingHalfWidth(options.root_smoothing_s, human.fps()));
+  const auto orientation = [&](int t, int j) -> const Eigen::Matrix3d& {
+    return j == root_joint ? R_WJroot[static_cast<size_t>(t)] : human.orientation(t, j);
+  };
   for (int t = 0; t < T; ++t) {
-    out.mutable_root_rotation(t) = human.orientation(t, root_joint) * map.R_JR();
+    out.mutable_root_rotation(t) = orientation(t, root_joint) * map.R_JR();
     for (int k = 0; k < K; ++k) {
       const Keypoint& kp = kps[static_cast<size_t>(k)];
-      out.mutable_rotation(t, k) = human.orientation(t, kp.human_joint) * kp.R_JF;
+      out.mutable_rotation(t, k) = orientation(t, kp.human_joint) * kp.R_JF;
       Eigen::Vector3d& p = out.mutable_position(t, k);
       switch (kp.offset) {
         case Keypoint::Offset::kRoot:
@@ -102,7 +111,7 @@ RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScalin
           // The human segment, turned in its parent joint's frame by the calibration R_cal
           // (rest limb -> robot calibration limb), then scaled by its chain.
           const int pj = kps[static_cast<size_t>(kp.parent)].human_joint;
-          const Eigen::Matrix3d& R_WJp = human.orientation(t, pj);
+          const Eigen::Matrix3d& R_WJp = orientation(t, pj);
           const Eigen::Vector3d v_W = human.position(t, kp.human_joint) - human.position(t, pj);
           p = out.position(t, kp.parent) +
               scaling.chains[static_cast<size_t>(kp.chain)].scale *
@@ -148,9 +157,11 @@ RetargetTargets ComputeRetargetTargets(const KeypointMap& map, const HumanScalin
     for (int k = 0; k < K; ++k) out.mutable_position(t, k).z() -= shift;
   }
 
-  // Grounded contact: planted feet on the floor and level, faded in by the ramped weights.
-  out.contact_weights = RampContactWeights(
-      contacts.contacts, ContactRampHalfWidth(options.contact_ramp_s, human.fps()));
+  // Planted feet held where they were put down (foot_pinning.h), then grounded: on the floor
+  // and level, faded in by the ramped weights.
+  const int ramp = ContactRampHalfWidth(options.contact_ramp_s, human.fps());
+  if (options.pin_feet) PinPlantedFeet(map, contacts.contacts, ramp, &out);
+  out.contact_weights = RampContactWeights(contacts.contacts, ramp);
   if (options.ground_feet) {
     for (int k = 0; k < K; ++k) {
       const Keypoint& kp = kps[static_cast<size_t>(k)];

@@ -11,7 +11,8 @@
 //
 // Construction, frame by frame, keypoints in map order (parents first; see keypoint_map.h):
 //   R*_WF(k)  = R_WJ_k(t) · R_JF(k)                    every keypoint
-//   R_WR      = R_WJ_root(t) · R_JR                    the root's orientation (not solved for)
+//   R_WR      = R_WJ_root(t) · R_JR                    the root's orientation (not solved for;
+//               R_WJ_root low-passed over TargetOptions::root_smoothing_s, root_smoothing.h)
 //   p*(root)  = s_root · p_WJ_root(t)
 //   p*(k)     = p*(parent) + s_chain · R_WJp(t) R_cal(k) R_WJp(t)ᵀ (p_WJ_k(t) − p_WJ_parent(t))
 //                                                                     chain: <c>
@@ -34,7 +35,9 @@
 //   p*_z(t, k)  ← (1 − w) · p*_z(t, k) + w · sole_height(k)          (sole on z = 0)
 //   R*_WF(t, k) ← slerp(R*_WF(t, k), R_z(ψ) · R_WF(calib, k), w)      (foot level)
 // with ψ the heading of R*_WF(t, k) · R_WF(calib, k)ᵀ (the human's foot yaw); x and y stay the
-// scaled human's. Because w ramps, the targets move continuously across a contact change.
+// scaled human's, unless pinned: with TargetOptions::pin_feet (default on) a planted foot's
+// x, y and yaw are held at the plant's (foot_pinning.h), applied before grounding. Because w
+// ramps, the targets move continuously across a contact change.
 #pragma once
 
 #include <Eigen/Core>
@@ -85,10 +88,13 @@ class RetargetTargets {
   std::vector<Eigen::Matrix3d> R_WR_;  // per frame
 };
 
-// How the targets are grounded (the job's `retarget:` section: ground_feet, contact_ramp_s).
+// How the targets are grounded and smoothed (the job's `retarget:` section: ground_feet,
+// pin_feet, contact_ramp_s, root_smoothing_s).
 struct TargetOptions {
-  bool ground_feet = true;      // planted feet: sole on the floor and level (above)
-  double contact_ramp_s = 0.2;  // contact weights ramp over this many seconds around a change
+  bool ground_feet = true;        // planted feet: sole on the floor and level (above)
+  bool pin_feet = true;           // planted feet held still horizontally (foot_pinning.h)
+  double root_smoothing_s = 0.2;  // the root joint's orientation low-passed (root_smoothing.h)
+  double contact_ramp_s = 0.2;    // contact weights ramp over this many seconds around a change
 };
 
 // Throws Error when `human` lacks a joint the map uses or `contacts` has the wrong shape.

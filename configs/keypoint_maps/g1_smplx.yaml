@@ -28,6 +28,11 @@
 # Weights: ik_init favours positions (hands and feet where the scaled human puts them) with
 # rotations to fix twist and the foot's attitude; the ankles (feet) weigh most because contact
 # and skating are judged on them. The refine weights are a starting point for ikeer_refine.
+# The hips' and knees' refine rotation weight is 1, not 10: their rotation targets are the
+# human thigh's and shin's, which disagree with level, grounded feet when the pelvis the robot
+# inherits is tilted (CMU 01_01 stands with its hip line tilted 4.1 deg): at 10 they held the
+# left sole 1.3 mm in the floor and the right 1.2 mm above it on every contact frame; at 1,
+# 0.8 / 0.3 mm, with the legs' twist still held (issue #13).
 robot: unitree_g1_29dof
 stages: [ik_init, refine]
 
@@ -75,7 +80,7 @@ keypoints:
     chain: rigid
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   left_knee:
     human: left_knee
     robot: left_knee_link
@@ -83,7 +88,7 @@ keypoints:
     chain: left_leg
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   left_ankle:
     human: left_ankle
     robot: left_ankle_roll_link
@@ -100,7 +105,7 @@ keypoints:
     chain: rigid
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   right_knee:
     human: right_knee
     robot: right_knee_link
@@ -108,7 +113,7 @@ keypoints:
     chain: right_leg
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   right_ankle:
     human: right_ankle
     robot: right_ankle_roll_link

@@ -66,6 +66,13 @@ TEST_F(CmuPipelineTest, BothClipsRunThroughTheShippedJob) {
     EXPECT_TRUE(m["retarget_metrics"]["ncc_robot"].is_null());
     EXPECT_TRUE(m["retarget_metrics"]["align_robot"].is_null());
     EXPECT_GE(s["frames"].get<int>(), 120);  // trim.min_piece_s = 4 s at 30 fps
+    // Issue #13's promises on real mocap, per kept piece: soles on the floor while planted
+    // (paper: 1.9 mm on BEAT2), no sliding on it, and a root that does not shake (the source's
+    // own marker jitter gives 85-145 m/s^3 at the root; before root smoothing and pinning the
+    // robot's hands and feet reached 360-590).
+    EXPECT_LE(m["retarget_metrics"]["foot_contact_m"].get<double>(), 0.002);
+    EXPECT_LE(m["retarget_metrics"]["skating_mps"].get<double>(), 0.03);
+    EXPECT_LT(m["retarget_metrics"]["jerk_mps3"].get<double>(), 300.0);
   }
   EXPECT_GE(kept_per_clip["01_01"], 1);
   EXPECT_GE(kept_per_clip["01_03"], 1);

@@ -226,6 +226,33 @@ TEST(MeasureBalanceTest, SupportFeetComeFromTheContactLabels) {
   const BalanceTrace left = MeasureBalance(g1, traj, 0.0025);
   EXPECT_EQ(left.support_frames, 10);
   EXPECT_GT(left.zmp_outside_max(), 0.03);
+  EXPECT_EQ(left.unloaded_frames, 0);
+}
+
+// A robot labelled in contact while it falls faster than g (root dropping by z = −8 t² m, an
+// acceleration of 16 m/s², hand-derived) has no ZMP: those frames are +inf (off balance for
+// the filter), counted as unloaded, and left out of the maximum, which the frames that do have
+// a ZMP still give.
+TEST(MeasureBalanceTest, FramesWithoutAZmpAreCountedNotMaximised) {
+  const retarget::RobotDescription g1 = retarget::LoadRobotDescription(
+      testing::SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml");
+  const int T = 30;
+  const double fps = 30.0;
+  RobotTrajectory traj = Sampled(T, fps, g1.model.num_q());
+  traj.contacts = Eigen::MatrixXd::Ones(T, 2);
+  for (int t = 0; t < T; ++t) {
+    const double s = t / fps;
+    traj.p_WR(t, 2) = 0.8 - (t >= 15 ? 8.0 * (s - 0.5) * (s - 0.5) : 0.0);
+  }
+  const BalanceTrace b = MeasureBalance(g1, traj, 0.0025);
+  EXPECT_EQ(b.support_frames, T);
+  EXPECT_GE(b.unloaded_frames, 10);  // the falling frames away from the start of the fall
+  EXPECT_LE(b.unloaded_frames, 16);
+  int inf = 0;
+  for (double z : b.zmp_outside) inf += std::isinf(z) ? 1 : 0;
+  EXPECT_EQ(inf, b.unloaded_frames);
+  EXPECT_TRUE(std::isfinite(b.zmp_outside_max()));
+  EXPECT_LT(b.zmp_outside_max(), 0.0);  // standing still before the fall: inside both feet
 }
 
 // A foot on the floor bears weight whatever the labels say: the H1 (soles 3 cm wide, feet

@@ -38,9 +38,10 @@ const KeypointMap& G1Map() {
 }
 
 // Random contacts with runs of 1..40 frames: the per-frame weight never steps by more than
-// 1 / (2r + 1), lies in [0, 1], is 1 inside every run of contact and 0 inside every run of
-// swing longer than the ramp, and r = 0 gives the binary contacts back.
-TEST(ContactWeightsTest, RampIsContinuousAndKeepsLongContactsWhole) {
+// 1 / (r + 1), lies in [0, 1], is 0 on every frame off contact (the ramp lies inside the
+// contact, so a lifting foot is not pressed to the floor), 1 deeper than r frames inside a
+// contact, and r = 0 gives the binary contacts back.
+TEST(ContactWeightsTest, RampLiesInsideTheContactAndKeepsLongContactsWhole) {
   std::mt19937_64 rng(11);
   std::uniform_int_distribution<int> run(1, 40);
   const int T = 600;
@@ -62,21 +63,17 @@ TEST(ContactWeightsTest, RampIsContinuousAndKeepsLongContactsWhole) {
     for (int t = 0; t < T; ++t) {
       EXPECT_GE(w(t, side), 0.0);
       EXPECT_LE(w(t, side), 1.0);
+      if (c(t, side) < 0.5) {
+        EXPECT_EQ(w(t, side), 0.0) << t;
+      }
       if (t + 1 < T) {
-        EXPECT_LE(std::abs(w(t + 1, side) - w(t, side)), 1.0 / (2 * r + 1) + 1e-12) << t;
+        EXPECT_LE(std::abs(w(t + 1, side) - w(t, side)), 1.0 / (r + 1) + 1e-12) << t;
         if (c(t + 1, side) != c(t, side)) ++flips;
       }
-      bool all_on = true, all_off = true;
-      for (int d = -r; d <= r; ++d) {
-        const int u = std::clamp(t + d, 0, T - 1);
-        all_on = all_on && c(u, side) > 0.5;
-        all_off = all_off && c(u, side) < 0.5;
-      }
+      bool all_on = true;
+      for (int d = -r; d <= r; ++d) all_on = all_on && c(std::clamp(t + d, 0, T - 1), side) > 0.5;
       if (all_on) {
         EXPECT_DOUBLE_EQ(w(t, side), 1.0);
-      }
-      if (all_off) {
-        EXPECT_DOUBLE_EQ(w(t, side), 0.0);
       }
     }
   }
@@ -84,6 +81,18 @@ TEST(ContactWeightsTest, RampIsContinuousAndKeepsLongContactsWhole) {
   EXPECT_EQ(RampContactWeights(c, 0), c);
   EXPECT_THROW(RampContactWeights(c, -1), Error);
   EXPECT_THROW(ContactRampHalfWidth(-0.1, 30.0), Error);
+}
+
+// Hand-derived: a contact on frames 10..19 of 30 with r = 3 ramps 1/4, 2/4, 3/4 in and out;
+// a contact running to the sequence's end keeps its full weight there (the end is no lift).
+TEST(ContactWeightsTest, HandDerivedRamp) {
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(30, 1);
+  for (int t = 10; t < 20; ++t) c(t, 0) = 1.0;
+  for (int t = 26; t < 30; ++t) c(t, 0) = 1.0;
+  const Eigen::MatrixXd w = RampContactWeights(c, 3);
+  const double want[30] = {0, 0, 0,    0,   0,    0, 0, 0, 0, 0, 0.25, 0.5,  0.75, 1,    1,
+                           1, 1, 0.75, 0.5, 0.25, 0, 0, 0, 0, 0, 0,    0.25, 0.5,  0.75, 1};
+  for (int t = 0; t < 30; ++t) EXPECT_DOUBLE_EQ(w(t, 0), want[t]) << t;
 }
 
 // The ankle keypoint's sole points (robot.yaml contact points) in its rotation link's frame,
@@ -159,7 +168,8 @@ TEST(GroundedContactTest, PlantedFeetRestLevelOnTheFloorWithTheHumansYaw) {
 // Lift-off: the human's left ankle hovers (its knee bent 0.3 rad) on its contact frames while
 // the right foot stands; the left foot is labelled planted for 20 frames, then not. Grounding
 // puts the planted left sole on the floor; switching it off at once would make the target
-// jump by the hover in one frame; the ramp spreads it over seven (r = 3 at 30 fps).
+// jump by the hover in one frame; the ramp spreads it over four (r = 3 at 30 fps), all of
+// them on the left foot's last contact frames.
 TEST(GroundedContactTest, TargetsMoveContinuouslyAcrossAContactChange) {
   const KeypointMap& map = G1Map();
   const int T = 40;
@@ -190,7 +200,11 @@ TEST(GroundedContactTest, TargetsMoveContinuouslyAcrossAContactChange) {
         switched_step, std::abs(switched.position(t + 1, k).z() - switched.position(t, k).z()));
   }
   EXPECT_NEAR(switched_step, gap, 1e-9);
-  EXPECT_LE(worst_step, gap / 7.0 + 1e-9);  // r = 3 at 30 fps: seven frames of ramp
+  EXPECT_LE(worst_step, gap / 4.0 + 1e-9);  // r = 3 at 30 fps: four steps of ramp
+  // Off contact the target is the human's (not pressed towards the floor).
+  for (int t = 20; t < T; ++t) {
+    EXPECT_NEAR(targets.position(t, k).z(), switched.position(t, k).z(), 1e-12) << t;
+  }
 }
 
 }  // namespace

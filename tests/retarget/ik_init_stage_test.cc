@@ -33,6 +33,7 @@
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/root_smoothing.h"
 #include "retarget/stages/ik_init_stage.h"
 
 namespace ikeer::retarget {
@@ -195,11 +196,17 @@ TEST(IkInitStageTest, FillsTheRobotTrajectoryAndMetrics) {
               run.cpu_seconds, T / run.cpu_seconds, m.at("iterations_mean"));
 }
 
+// The root orientation is the human pelvis's, low-passed (retarget.root_smoothing_s, default
+// 0.2 s: root_smoothing.h): exactly the smoothed one, and within a degree of the raw one on
+// this smooth gesture motion.
 TEST(IkInitStageTest, RootOrientationIsInheritedFromTheHuman) {
   const Solved& run = GestureRun();
+  const std::vector<Eigen::Matrix3d> smoothed =
+      SmoothRootOrientation(*run.seq.human, 0, RootSmoothingHalfWidth(0.2, run.seq.human->fps()));
   for (int t = 0; t < run.seq.robot.frames(); ++t) {
     const Eigen::Matrix3d R = run.seq.robot.R_WR[static_cast<size_t>(t)].toRotationMatrix();
-    EXPECT_LT((R - run.seq.human->orientation(t, 0)).norm(), 1e-12) << t;
+    EXPECT_LT((R - smoothed[static_cast<size_t>(t)]).norm(), 1e-12) << t;
+    EXPECT_LT((R - run.seq.human->orientation(t, 0)).norm(), 0.02) << t;
   }
 }
 

@@ -79,10 +79,13 @@ io::SmplxMotion RestMotion(int frames) {
 }
 
 // The targets as built before grounding (retarget_targets.h): these tests check the
-// calibration, scaling and ground shift, which grounded contact then overrides on the feet.
+// calibration, scaling and ground shift, which grounded contact and pinning then override on
+// the feet, from the human root orientation as captured (no smoothing).
 TargetOptions Ungrounded() {
   TargetOptions o;
   o.ground_feet = false;
+  o.pin_feet = false;
+  o.root_smoothing_s = 0.0;
   return o;
 }
 

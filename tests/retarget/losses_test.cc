@@ -214,7 +214,8 @@ INSTANTIATE_TEST_SUITE_P(Builtins, LossJacobianTest,
 
 // foot_contact weighs each frame's sole heights by the targets' ramped contact weight: the
 // residual of sole point p at frame t is √(weight · w(t, side)) · z, z from the robot's FK (not
-// the loss's FrameKinematics), and a foot with w = 0 adds nothing.
+// the loss's FrameKinematics); a foot with w = 0 (off contact) gets the swing clearance hinge
+// √weight · min(0, z − 0.005) instead.
 TEST(FootContact, ResidualsFollowTheRampedContactWeight) {
   Fixture f;
   f.targets.contact_weights.resize(f.T, 2);
@@ -251,11 +252,12 @@ TEST(FootContact, ResidualsFollowTheRampedContactWeight) {
     std::vector<double> expected;
     for (int side = 0; side < 2; ++side) {
       const double w = f.targets.contact_weights(t, side);
-      if (w <= 0.0) continue;
       for (int p : sole[static_cast<size_t>(side)]) {
         const RobotModel::Point& point = f.robot.model.point(p);
         const double z = TransformPoint(data.X_WB[static_cast<size_t>(point.body)], point.p_BP).z();
-        expected.push_back(std::sqrt(weight * w) * z);
+        // Off contact: the swing clearance hinge (default 5 mm), zero once the point is higher.
+        expected.push_back(w > 0.0 ? std::sqrt(weight * w) * z
+                                   : std::sqrt(weight) * std::min(0.0, z - 0.005));
       }
     }
     const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);

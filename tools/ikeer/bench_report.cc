@@ -19,6 +19,8 @@ struct Figures {
   int64_t frames = 0;
   StageBenchResult stages;
   double pipe1_wall = 0, pipe2_wall = 0, pipe1_cpu = 0, pipe2_cpu = 0;
+  double plain_wall = 0;        // pipeline_1_plain, summed over the sizes it ran on
+  int64_t plain_frames = 0;     // ... and their frames
   double rss1 = 0, rss2 = 0;    // maxima
   bool rss_near_floor = false;  // a child's peak within 5 % of the RSS it inherited
   int64_t pipe_failures = 0;    // child runs that did not exit 0
@@ -31,6 +33,10 @@ struct Figures {
     unit.cpu_s += s.unit.cpu_s;
     unit.keypoints = s.unit.keypoints;
     pipe1_wall += s.pipeline_1.wall_s;
+    if (s.pipeline_1_plain.exit_code >= 0) {
+      plain_wall += s.pipeline_1_plain.wall_s;
+      plain_frames += s.frames;
+    }
     pipe2_wall += s.pipeline_2.wall_s;
     pipe1_cpu += s.pipeline_1.cpu_s();
     pipe2_cpu += s.pipeline_2.cpu_s();
@@ -48,6 +54,12 @@ struct Figures {
   double pipeline_cpu_fps_1() const { return Rate(static_cast<double>(frames), pipe1_cpu); }
   double pipeline_cpu_fps_2() const { return Rate(static_cast<double>(frames), pipe2_cpu); }
   double scaling() const { return pipe2_wall > 0 ? pipe1_wall / pipe2_wall : 0.0; }
+  double plain_fps() const { return Rate(static_cast<double>(plain_frames), plain_wall); }
+  // Frames/s with the feasibility terms over without, on the same sizes; 0 when not measured.
+  double feasibility_ratio() const {
+    if (plain_frames != frames || plain_wall <= 0 || pipe1_wall <= 0) return 0.0;
+    return plain_wall / pipe1_wall;
+  }
   double kdl_ratio() const {
     return stages.kdl.fps() > 0 ? stages.ik_init.fps() / stages.kdl.fps() : 0.0;
   }
@@ -73,6 +85,8 @@ json FiguresJson(const Figures& f) {
   j["pipeline_fps_per_core"] = f.pipeline_fps_per_core();
   j["pipeline_fps_2_threads"] = f.pipeline_fps_2_threads();
   j["pipeline_fps_per_core_2_threads"] = f.pipeline_fps_2_threads() / 2.0;
+  j["pipeline_fps_per_core_without_feasibility"] = f.plain_fps();
+  j["pipeline_feasibility_ratio"] = f.feasibility_ratio();
   j["pipeline_scaling_2_threads"] = f.scaling();
   j["pipeline_fps_per_cpu_second_1_thread"] = f.pipeline_cpu_fps_1();
   j["pipeline_fps_per_cpu_second_2_threads"] = f.pipeline_cpu_fps_2();
@@ -220,6 +234,15 @@ std::string FormatBenchReport(const BenchReport& r) {
       [](const Figures& f) { return Grouped(f.pipeline_fps_per_core()); },
       target(">= " + Grouped(kPipelineTargetFpsPerCore),
              all.pipeline_fps_per_core() >= kPipelineTargetFpsPerCore));
+  figure("pipeline 1 thread w/o feasibility terms",
+         [](const Figures& f) { return f.plain_fps() > 0 ? Grouped(f.plain_fps()) : "-"; });
+  figure(
+      "  with / without (frames/s)",
+      [](const Figures& f) {
+        return f.feasibility_ratio() > 0 ? Fixed(f.feasibility_ratio(), 2) + "x" : "-";
+      },
+      target(">= " + Fixed(kFeasibilityCostTargetRatio, 2) + "x",
+             all.feasibility_ratio() >= kFeasibilityCostTargetRatio));
   figure("pipeline 2 threads: frames/s",
          [](const Figures& f) { return Grouped(f.pipeline_fps_2_threads()); });
   figure("pipeline 2 threads: frames/s per core",

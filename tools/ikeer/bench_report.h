@@ -24,6 +24,15 @@ namespace ikeer::bench {
 inline constexpr double kPipelineTargetFpsPerCore = 1000.0;
 inline constexpr double kIkInitTargetFpsPerCore = 5000.0;
 inline constexpr double kPeakRssTargetMb = 1024.0;
+// Pipeline frames/s with the feasibility terms over the same pipeline without them (issue #13).
+inline constexpr double kFeasibilityCostTargetRatio = 0.7;
+
+// What "without the feasibility terms" means: the `--set` overrides that switch off the
+// refinement's self-collision loss and the foot_contact loss's swing clearance (the terms
+// issue #13 added to the objective), everything else as the job has it.
+inline const std::vector<std::string> kPlainOverrides = {
+    "stages.ikeer_refine.params.losses.self_collision.weight=0",
+    "stages.ikeer_refine.params.losses.foot_contact.params.swing_clearance_m=0"};
 
 struct MachineInfo {
   int nproc = 0;          // CPUs this process may run on (what `nproc` prints)
@@ -37,6 +46,9 @@ struct SizeResult {
   int64_t frames = 0;   // motion frames in the corpus (its defects.json)
   ChildRun pipeline_1;  // `ikeer run --threads 1`
   ChildRun pipeline_2;  // `ikeer run --threads 2`
+  // `ikeer run --threads 1` without the feasibility terms (kPlainOverrides); not run (exit
+  // code -1) when the job's refinement lacks them.
+  ChildRun pipeline_1_plain;
   StageBenchResult stages;
   CostUnit unit;  // one FK + keypoint Jacobians, timed beside the stages (bench_unit.h)
 };

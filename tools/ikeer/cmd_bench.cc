@@ -4,8 +4,10 @@
 // of `ik_init` and `ikeer_refine` (in-process, single thread, tools/ikeer/bench_stages.h), of
 // the whole pipeline (the main job run as a child `ikeer run` at 1 and 2 threads; scaling; peak
 // RSS from wait4, tools/ikeer/bench_process.h) and of orocos-KDL's position IK on ik_init's
-// limb targets (tools/ikeer/bench_kdl.h), printed as a table; --json writes the figures
-// (tools/ikeer/bench_report.h). No figure is checked here: the targets are printed beside them.
+// limb targets (tools/ikeer/bench_kdl.h), and the pipeline at 1 thread again without the
+// feasibility terms (self-collision, swing clearance; bench_report.h), printed as a table; --json
+// writes the figures (tools/ikeer/bench_report.h). No figure is checked here: the targets are
+// printed beside them.
 //
 // The pipeline is the job file's own stage list (default: the shipped configs/demo.yaml, looked
 // up in the working directory and above the executable), with corpus.path and the output folder
@@ -109,6 +111,20 @@ void ValidateJob(const fs::path& job, const fs::path& work) {
       job.string(), {"corpus.path=" + (work / "corpus").string()}, (work / "out").string()};
   o.open_corpus = false;
   curation::OpenJob(curation::BuiltinRegistries(), o);
+}
+
+// Whether the job's refinement has the terms kPlainOverrides switch off (the overrides apply).
+bool HasPlainTerms(const fs::path& job, const fs::path& work) {
+  std::vector<std::string> sets = {"corpus.path=" + (work / "corpus").string()};
+  sets.insert(sets.end(), bench::kPlainOverrides.begin(), bench::kPlainOverrides.end());
+  curation::OpenJobOptions o{job.string(), sets, (work / "out").string()};
+  o.open_corpus = false;
+  try {
+    curation::OpenJob(curation::BuiltinRegistries(), o);
+    return true;
+  } catch (const curation::ConfigError&) {
+    return false;
+  }
 }
 
 // The work folder: --work (kept), or a fresh temporary one removed when the bench ends.
@@ -228,7 +244,9 @@ int RunBench(const Args& args) {
     report.sizes.push_back(size);
   }
 
-  // 2. The pipeline: `ikeer run` at 1 and 2 threads, fresh output folder each.
+  // 2. The pipeline: `ikeer run` at 1 and 2 threads, fresh output folder each, and at 1 thread
+  // without the feasibility terms when the job has them.
+  const bool plain_ok = HasPlainTerms(job, work.path());
   for (size_t i = 0; i < sizes.size(); ++i) {
     for (int threads : {1, 2}) {
       const std::string tag = std::to_string(sizes[i]) + "-t" + std::to_string(threads);
@@ -250,6 +268,32 @@ int RunBench(const Args& args) {
                 << "\n"
                 << std::flush;
       (threads == 1 ? report.sizes[i].pipeline_1 : report.sizes[i].pipeline_2) = r;
+    }
+    // The same pipeline, 1 thread, without the feasibility terms (bench_report.h), in this run
+    // so that the ratio does not move with the machine.
+    report.sizes[i].pipeline_1_plain.exit_code = -1;
+    if (plain_ok) {
+      const fs::path out = work.path() / ("run-" + std::to_string(sizes[i]) + "-plain");
+      const fs::path log =
+          work.path() / "logs" / ("run-" + std::to_string(sizes[i]) + "-plain.log");
+      fs::remove_all(out);
+      std::cout << "  ikeer run, " << sizes[i]
+                << " sequences, 1 thread, without the feasibility terms ... " << std::flush;
+      std::vector<std::string> argv = {
+          "run",        job.string(), "--set",     "corpus.path=" + corpora[i].string(),
+          "--out",      out.string(), "--threads", "1",
+          "--progress", "none"};
+      for (const std::string& o : bench::kPlainOverrides) {
+        argv.push_back("--set");
+        argv.push_back(o);
+      }
+      const bench::ChildRun r = bench::RunChild(argv, log);
+      if (r.exit_code != cli::kExitOk && r.exit_code != cli::kExitSequencesFailed) {
+        throw Error("bench: ikeer run exited " + std::to_string(r.exit_code) + " (" + log.string() +
+                    ")" + Tail(log, 8));
+      }
+      std::cout << r.wall_s << " s\n" << std::flush;
+      report.sizes[i].pipeline_1_plain = r;
     }
   }
 

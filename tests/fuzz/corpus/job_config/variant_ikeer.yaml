@@ -18,8 +18,8 @@ stages:
         - {loss: energy_envelope, weight: 0.01}
         - {loss: joint_limits, weight: 100}
         - {loss: joint_velocity, weight: 1}
-        - {loss: foot_contact, weight: 100}
-        - {loss: skating, weight: 1}
+        - {loss: foot_contact, weight: 3000}
+        - {loss: skating, weight: 100}
         - {loss: smoothness, weight: 1e-4}
         - {loss: self_collision, weight: 1000}
   - stage: retarget_metrics

@@ -28,6 +28,11 @@
 # Weights: ik_init favours positions (hands and feet where the scaled human puts them) with
 # rotations to fix twist and the foot's attitude; the ankles (feet) weigh most because contact
 # and skating are judged on them. The refine weights are a starting point for ikeer_refine.
+# The hips' and knees' refine rotation weight is 1, not 10: their rotation targets are the
+# human thigh's and shin's, which disagree with level, grounded feet when the pelvis the robot
+# inherits is tilted (CMU 01_01 stands with its hip line tilted 4.1 deg): at 10 they held the
+# left sole 1.3 mm in the floor and the right 1.2 mm above it on every contact frame; at 1,
+# 0.8 / 0.3 mm, with the legs' twist still held (issue #13).
 robot: unitree_g1_29dof
 stages: [ik_init, refine]
 
@@ -75,7 +80,7 @@ keypoints:
     chain: rigid
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   left_knee:
     human: left_knee
     robot: left_knee_link
@@ -83,7 +88,7 @@ keypoints:
     chain: left_leg
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   left_ankle:
     human: left_ankle
     robot: left_ankle_roll_link
@@ -100,7 +105,7 @@ keypoints:
     chain: rigid
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   right_knee:
     human: right_knee
     robot: right_knee_link
@@ -108,7 +113,7 @@ keypoints:
     chain: right_leg
     weights:
       ik_init: {position: 100, rotation: 10}
-      refine: {position: 10, rotation: 10}
+      refine: {position: 10, rotation: 1}
   right_ankle:
     human: right_ankle
     robot: right_ankle_roll_link
@@ -167,3 +172,28 @@ keypoints:
     weights:
       ik_init: {position: 100, rotation: 10}
       refine: {position: 10, rotation: 10}
+
+# The point sets of the metrics and of the energy envelope (metrics.md), by keypoint name
+# (retarget/keypoint_map.h documents the keys). A robot with fewer or more limbs lists its own.
+metrics:
+  # G_MPJPE (retarget_metrics, robot_attributes' pose_error): PHUMA's 12 keypoints.
+  g_mpjpe: [left_hip, right_hip, left_knee, right_knee, left_ankle, right_ankle,
+            left_shoulder, right_shoulder, left_elbow, right_elbow, left_wrist, right_wrist]
+  # Jerk: the tracked points of the hands and feet.
+  jerk: [left_wrist, right_wrist, left_ankle, right_ankle]
+  # The upper-body motion energy E_m: the tracked points of these keypoints, stacked, relative
+  # to the pelvis (p - p_WR: gestures, not root sway or shake; the energy_envelope loss,
+  # ikeer_refine's ncc_before / ncc_after and retarget_metrics' ncc_robot all use it).
+  energy: [torso, left_shoulder, left_elbow, left_wrist, right_shoulder, right_elbow, right_wrist]
+  # Align and L1 diversity: the robot links (or robot.yaml points) standing for the upper-body
+  # joints U, pelvis-relative; `keypoint` gives the human joint (its BEAT2 mean speed
+  # normalises the link in the streaming metric, times the scale of chain `scale`, `root` for
+  # the root scale). The shoulders are the yaw links' origins, where the upper arm turns.
+  align:
+    - {keypoint: torso, link: torso_link, scale: root}
+    - {keypoint: left_shoulder, link: left_shoulder_yaw_link, scale: left_arm}
+    - {keypoint: right_shoulder, link: right_shoulder_yaw_link, scale: right_arm}
+    - {keypoint: left_elbow, link: left_elbow_link, scale: left_arm}
+    - {keypoint: right_elbow, link: right_elbow_link, scale: right_arm}
+    - {keypoint: left_wrist, link: left_wrist_yaw_link, scale: left_arm}
+    - {keypoint: right_wrist, link: right_wrist_yaw_link, scale: right_arm}
