@@ -295,7 +295,7 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
   const size_t L = view_robot.frames.size();
   const size_t E = view_robot.energy_points.empty() ? L : view_robot.energy_points.size();
   s.poses.resize(static_cast<size_t>(T) * L * 7);
-  Eigen::MatrixXd upper_W(T, 3 * static_cast<Eigen::Index>(E));
+  Eigen::MatrixXd upper_W(T, 3 * static_cast<Eigen::Index>(E));  // p_WE − p_WR
   ViewSeries proximity{
       "limit_proximity", "joint-limit proximity (1 = at a limit)", "", "limits", {}, {}};
   std::vector<ViewSeries> feet;
@@ -333,7 +333,9 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
               ? retarget::FramePose(model, data, view_robot.frames[i]).p
               : Eigen::Vector3d(data.X_WB[view_robot.energy_points[i].first] *
                                 view_robot.energy_points[i].second);
-      upper_W.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) = p_WE.transpose();
+      // Pelvis-relative (world axes), as upper_body_energy.h measures E_m for the loss and
+      // the metrics, so the plotted E_m is the one they report.
+      upper_W.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) = (p_WE - p_WR).transpose();
     }
     // Proximity: the joint nearest its limit, as |q − mid| / half-range (0 mid, 1 at a limit).
     double worst = 0;
@@ -360,7 +362,8 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
     }
   }
   const Eigen::VectorXd energy_m = retarget::MotionEnergy(upper_W, s.fps);
-  ViewSeries em{"energy_motion", "E_m (upper-body links)", "m/s", "energy", {}, {}};
+  ViewSeries em{
+      "energy_motion", "E_m (upper-body links, pelvis-relative)", "m/s", "energy", {}, {}};
   for (int t = 0; t < T; ++t) em.values.push_back(static_cast<float>(energy_m(t)));
   s.series.push_back(std::move(em));
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
@@ -180,6 +181,59 @@ TEST(ViewPageTest, RunReportLinksToTheViewAndPlotsFewSequencesOverTime) {
 // H1 has no wrists, so the hand markers are its forearm ends (robot.yaml's hand_center points
 // on the elbow links); the page's marker (drawn link pose + offset) is compared with the H1's
 // FK of that point from the shard's root pose and joint angles.
+// The plotted E_m is the one the metrics report: NCC of the page's E_m and E_a series (computed
+// here, Pearson) equals retarget_metrics' ncc_robot of the sample (pelvis-relative upper-body
+// motion, upper_body_energy.h), to float32 rounding. The page used to plot world-frame E_m, whose
+// root sway made it another signal.
+TEST(ViewPageTest, PlottedMotionEnergyIsTheMetricsOne) {
+  static ScratchDir dir("view-energy");
+  const fs::path job = WriteTestJob(dir.path(), DemoCorpus(2, 12, 7),
+                                    "  - stage: load\n"
+                                    "  - stage: human_fk\n"
+                                    "  - stage: retarget_targets\n"
+                                    "  - stage: synthetic_retarget\n"
+                                    "  - stage: retarget_metrics\n");
+  CommandResult r = RunIkeer("run " + job.string() + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunIkeer("view " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string page = ReadTextFile(dir / "out" / "view.html");
+  const json run = ScriptJson(page, "ikeer-run");
+  std::map<std::string, double> ncc_robot;
+  for (const std::string& line : ReadLines(dir / "out" / "manifest.jsonl")) {
+    const json m = json::parse(line);
+    ncc_robot[m.value("key", m["id"].get<std::string>())] =
+        m["metrics"]["retarget_metrics"]["ncc_robot"].get<double>();
+  }
+  int checked = 0;
+  for (const json& listing : run["samples"]) {
+    const std::string key = listing["key"];
+    SCOPED_TRACE(key);
+    const json s = ScriptJson(page, listing["data"]);
+    std::vector<double> em, ea;
+    for (const json& series : s["series"]) {
+      const std::vector<float> v = Floats(series["values"]);
+      if (series["id"] == "energy_motion") em.assign(v.begin(), v.end());
+      if (series["id"] == "energy_audio") ea.assign(v.begin(), v.end());
+    }
+    ASSERT_EQ(em.size(), ea.size());
+    ASSERT_GT(em.size(), 10u);
+    const double n = static_cast<double>(em.size());
+    double ma = 0, mb = 0;
+    for (size_t i = 0; i < em.size(); ++i) ma += em[i] / n, mb += ea[i] / n;
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t i = 0; i < em.size(); ++i) {
+      sab += (em[i] - ma) * (ea[i] - mb);
+      saa += (em[i] - ma) * (em[i] - ma);
+      sbb += (ea[i] - mb) * (ea[i] - mb);
+    }
+    ASSERT_EQ(ncc_robot.count(key), 1u);
+    EXPECT_NEAR(sab / std::sqrt(saa * sbb), ncc_robot[key], 1e-4);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2);
+}
+
 TEST(ViewPageTest, AnH1RunsMarkersAreOnTheH1sLinks) {
   static ScratchDir dir("view-h1");
   const fs::path g1_job = WriteTestJob(dir.path(), DemoCorpus(3, 12, 7),
