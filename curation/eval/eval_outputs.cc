@@ -113,8 +113,8 @@ std::string HumanSentence(const EvalTable& t) {
          Cell(t.human.align_links) +
          " like-for-like (the joints the first robot's links stand for, each normalised by its "
          "mean "
-         "speed over these samples, as the robot rows are; NCC and diversity over the same "
-         "joints), " +
+         "speed over these samples, as the robot rows are; diversity over the same joints, "
+         "NCC over the joints the energy keypoints track, pelvis-relative as the robot's), " +
          Cell(t.human.align) +
          " by the code of record (the 13 upper-body joints with BEAT2's mean joint speeds, "
          "metrics.md; comparable with the papers' human figures).";

@@ -137,14 +137,22 @@ class RetargetMetricsStage : public curation::Stage {
     }
 
     if (seq.has_audio && seq.audio_energy.size() == T) {
-      Eigen::MatrixXd human_upper(T, 3 * human_upper_.size());
       Eigen::MatrixXd human_upper_rel(T, 3 * human_upper_.size());
       Eigen::VectorXd human_speed(human_upper_.size());
+      // The human joints the energy keypoints track, pelvis-relative like the robot's E_m
+      // (upper_body_energy.h): ncc_human is the like-for-like NCC, not one the root sway
+      // moves.
+      Eigen::MatrixXd human_energy_rel(T, 3 * static_cast<Eigen::Index>(sets_->energy.size()));
       for (int t = 0; t < T; ++t) {
+        const Eigen::Vector3d& p_WP = human.position(t, 0);
         for (size_t i = 0; i < human_upper_.size(); ++i) {
-          const Eigen::Vector3d p = human.position(t, human_upper_[i]);
-          human_upper.block<1, 3>(t, 3 * i) = p.transpose();
-          human_upper_rel.block<1, 3>(t, 3 * i) = (p - human.position(t, 0)).transpose();
+          human_upper_rel.block<1, 3>(t, 3 * i) =
+              (human.position(t, human_upper_[i]) - p_WP).transpose();
+        }
+        for (size_t i = 0; i < sets_->energy.size(); ++i) {
+          const int j = map_->keypoint(sets_->energy[i]).human_joint;
+          human_energy_rel.block<1, 3>(t, 3 * static_cast<Eigen::Index>(i)) =
+              (human.position(t, j) - p_WP).transpose();
         }
       }
       for (size_t i = 0; i < human_upper_.size(); ++i) {
@@ -155,7 +163,7 @@ class RetargetMetricsStage : public curation::Stage {
           AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
       // The upper-body energy the refinement optimises and reports (upper_body_energy.h).
       m["ncc_robot"] = UpperBodyEnergyNcc(model, *map_, *sets_, traj, seq.audio_energy);
-      m["ncc_human"] = EnergyNcc(human_upper, fps, seq.audio_energy);
+      m["ncc_human"] = EnergyNcc(human_energy_rel, fps, seq.audio_energy);
       m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;
       const std::vector<AlignPoint>& align = sets_->align;
       Eigen::VectorXd mean_speed(align.size());

@@ -36,6 +36,22 @@ class RetargetMetricsStageTest : public ::testing::Test {
   Sequence seq_;
 };
 
+// The human's NCC is measured pelvis-relative, like the robot's E_m: swaying the whole human by
+// 5 cm at 1.3 Hz (every joint moved alike) leaves ncc_human and the like-for-like Align exactly
+// as they were (world-frame, the sway would be motion energy).
+TEST_F(RetargetMetricsStageTest, HumanEnergyIgnoresTheRootsSway) {
+  const curation::Metrics still = Measure(seq_);
+  Sequence swayed = seq_;
+  retarget::HumanKeypoints& h = *swayed.human;
+  for (int t = 0; t < h.num_frames(); ++t) {
+    const Eigen::Vector3d d(0.05 * std::sin(2 * M_PI * 1.3 * t / h.fps()), 0.0, 0.0);
+    for (int j : h.joints()) h.mutable_position(t, j) += d;
+  }
+  const curation::Metrics moved = Measure(swayed);
+  EXPECT_NEAR(moved.at("ncc_human"), still.at("ncc_human"), 1e-9);
+  EXPECT_NEAR(moved.at("align_human_links"), still.at("align_human_links"), 1e-9);
+}
+
 TEST_F(RetargetMetricsStageTest, IkInitOutputIsWithinLimitsOnTheGroundAndTracking) {
   const curation::Metrics m = Measure(seq_);
   EXPECT_EQ(m.at("joint_violation_max_rad"), 0.0);
