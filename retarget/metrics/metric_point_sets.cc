@@ -85,8 +85,4 @@ MetricPointSets ParseMetricPointSets(const YAML::Node& node, const KeypointMap& 
   return sets;
 }
 
-MetricPointSets LoadMetricPointSets(const KeypointMap& map, const RobotDescription& /*robot*/) {
-  return map.metrics();
-}
-
 }  // namespace ikeer::retarget

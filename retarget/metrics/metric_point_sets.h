@@ -54,8 +54,4 @@ struct MetricPointSets {
 MetricPointSets ParseMetricPointSets(const YAML::Node& metrics_node, const KeypointMap& map,
                                      const RobotDescription& robot);
 
-// The point sets `map` parsed at load (map.metrics(); the file is not read again). For callers
-// that have only a map; new code reads map.metrics() or RetargetSetup::metrics().
-MetricPointSets LoadMetricPointSets(const KeypointMap& map, const RobotDescription& robot);
-
 }  // namespace ikeer::retarget

@@ -343,7 +343,7 @@ TEST(EnergyEnvelope, RootShakeIsNoMotionEnergy) {
     traj.R_WR.push_back(Eigen::Quaterniond::Identity());
   }
   std::vector<BodyPoint> pts;
-  const MetricPointSets sets = LoadMetricPointSets(f.map, f.robot);
+  const MetricPointSets& sets = f.map.metrics();
   for (int k : sets.energy) pts.push_back({f.map.keypoint(k).body, f.map.keypoint(k).p_BP});
   const Eigen::MatrixXd m = PointSignal(f.robot.model, pts, traj);
   const Eigen::MatrixXd m_metric = UpperBodySignal(f.robot.model, f.map, sets, traj);

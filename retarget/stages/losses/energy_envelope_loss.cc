@@ -92,12 +92,12 @@ class EnergyEnvelopeLoss : public Loss {
   explicit EnergyEnvelopeLoss(const curation::Params& p)
       : names_(p.GetStringList("keypoints")), min_std_(p.GetDouble("min_std")) {}
 
-  void Bind(const RobotDescription& robot, const KeypointMap& map) override {
+  void Bind(const RobotDescription&, const KeypointMap& map) override {
     points_.clear();
     // Default: the map's upper-body energy set, the points the NCC metrics report.
     std::vector<std::string> names = names_;
     if (names.empty()) {
-      for (int k : LoadMetricPointSets(map, robot).energy) names.push_back(map.keypoint(k).name);
+      for (int k : map.metrics().energy) names.push_back(map.keypoint(k).name);
     }
     for (const std::string& name : names) {
       int k = -1;
