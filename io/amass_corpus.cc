@@ -18,14 +18,10 @@ AmassCorpus AmassCorpus::Open(const std::string& root) {
   return c;
 }
 
-SmplxMotion AmassCorpus::LoadMotion(const SequenceRef& ref) const {
-  return LoadAmassMotion(ref.motion_path);
-}
-
-SmplxMotion AmassCorpus::LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const {
+SourceMotion AmassCorpus::LoadSource(const SequenceRef& ref, std::string* sha256) const {
   const NpzArchive npz = NpzArchive::Open(ref.motion_path);
   *sha256 = npz.Sha256();
-  return LoadAmassMotion(npz);
+  return FromSmplx(LoadAmassMotion(npz));
 }
 
 }  // namespace ikeer::io

@@ -24,8 +24,8 @@ class AmassCorpus : public Corpus {
   const std::string& root() const override { return root_; }
   const std::vector<SequenceRef>& sequences() const override { return sequences_; }
   std::vector<std::string> ListingProblems() const override { return problems_; }
-  SmplxMotion LoadMotion(const SequenceRef& ref) const override;
-  SmplxMotion LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const override;
+  // One read of the file: hashed and decoded from the same bytes (amass_motion.h).
+  SourceMotion LoadSource(const SequenceRef& ref, std::string* sha256) const override;
 
  private:
   std::string root_;

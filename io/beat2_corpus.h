@@ -35,14 +35,11 @@ class Beat2Corpus : public Corpus {
   const std::string& root() const override { return root_; }
   const std::vector<SequenceRef>& sequences() const override { return sequences_; }
   std::vector<std::string> ListingProblems() const override;
-  SmplxMotion LoadMotion(const SequenceRef& ref) const override {
-    return LoadMotion(ref.motion_path);
-  }
   // One read of the file: hashed and decoded from the same bytes.
-  SmplxMotion LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const override {
+  SourceMotion LoadSource(const SequenceRef& ref, std::string* sha256) const override {
     const NpzArchive npz = NpzArchive::Open(ref.motion_path);
     *sha256 = npz.Sha256();
-    return LoadMotion(npz);
+    return FromSmplx(LoadMotion(npz));
   }
   Audio LoadAudio(const SequenceRef& ref) const override { return LoadAudio(ref.audio_path); }
   // Ids listed in the split file that have no motion file (reported, never silently ignored).

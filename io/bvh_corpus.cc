@@ -21,10 +21,6 @@ BvhCorpus BvhCorpus::Open(const std::string& root, const CorpusOptions& o) {
   return c;
 }
 
-SmplxMotion BvhCorpus::LoadMotion(const SequenceRef& ref) const {
-  throw Error(ref.motion_path + ": a BVH holds joint frames, not SMPL-X parameters");
-}
-
 SourceMotion BvhCorpus::LoadSource(const SequenceRef& ref, std::string* sha256) const {
   const BvhFile bvh = ReadBvhFile(ref.motion_path, BvhLimits{}, sha256);
   SourceMotion out;

@@ -25,8 +25,6 @@ class BvhCorpus : public Corpus {
   const std::string& root() const override { return root_; }
   const std::vector<SequenceRef>& sequences() const override { return sequences_; }
   std::vector<std::string> ListingProblems() const override { return problems_; }
-  // A BVH holds joint frames, not SMPL-X parameters: Error.
-  SmplxMotion LoadMotion(const SequenceRef& ref) const override;
   // Parse + FK; Error naming the file (and line) when it is not valid BVH.
   SourceMotion LoadSource(const SequenceRef& ref, std::string* sha256) const override;
 

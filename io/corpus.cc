@@ -10,7 +10,6 @@
 #include "io/amass_corpus.h"
 #include "io/beat2_corpus.h"
 #include "io/bvh_corpus.h"
-#include "io/hash.h"
 
 namespace ikeer::io {
 namespace {
@@ -35,15 +34,10 @@ int SequenceRef::TagInt(const std::string& name, int fallback) const {
   return v;
 }
 
-SmplxMotion Corpus::LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const {
-  *sha256 = Sha256FileHex(ref.motion_path);
-  return LoadMotion(ref);
-}
-
-SourceMotion Corpus::LoadSource(const SequenceRef& ref, std::string* sha256) const {
+SourceMotion Corpus::FromSmplx(SmplxMotion motion) {
   SourceMotion out;
-  out.smplx = LoadMotionAndHash(ref, sha256);
-  out.skeleton = SkeletonName(*out.smplx);
+  out.skeleton = SkeletonName(motion);
+  out.smplx = std::move(motion);
   return out;
 }
 

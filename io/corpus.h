@@ -8,9 +8,9 @@
 //
 //   CorpusRegistry registry;  RegisterBuiltinCorpora(&registry);
 //   std::unique_ptr<Corpus> c = registry.Open("beat2", "/data/beat_english_v2.0.0");
-//   for (const SequenceRef& r : c->Select(selection)) { SmplxMotion m = c->LoadMotion(r); }
+//   for (const SequenceRef& r : c->Select(selection)) { SourceMotion m = c->LoadSource(r, &sha); }
 //
-// Thread-safety: a Corpus is immutable once opened; LoadMotion / LoadAudio are called from
+// Thread-safety: a Corpus is immutable once opened; LoadSource / LoadAudio are called from
 // every worker thread at once and must not modify it.
 #pragma once
 
@@ -72,21 +72,21 @@ class Corpus {
   // motion file has): reported, never silently ignored.
   virtual std::vector<std::string> ListingProblems() const { return {}; }
 
-  // Decodes one sequence's motion. Error (unreadable: the file is named) or MotionShapeError.
-  virtual SmplxMotion LoadMotion(const SequenceRef& ref) const = 0;
-  // The same, and the SHA-256 (hex) of the motion file's bytes into *sha256. The default hashes
-  // the file and then decodes it; a format whose reader holds the bytes anyway reads it once.
-  virtual SmplxMotion LoadMotionAndHash(const SequenceRef& ref, std::string* sha256) const;
-  // The sequence's motion in the layout the format delivers (source_motion.h), with the SHA-256
-  // (hex) of the file's bytes into *sha256. The default wraps LoadMotionAndHash (SMPL-X
-  // formats); a format delivering joint frames overrides it. Errors as LoadMotion.
-  virtual SourceMotion LoadSource(const SequenceRef& ref, std::string* sha256) const;
+  // Decodes one sequence's motion in the layout the format delivers (source_motion.h: SMPL-X
+  // parameters or joint frames), with the SHA-256 (hex) of the file's bytes into *sha256, from
+  // one read of the file. The one way motion comes out of a corpus. Error (unreadable: the
+  // file is named) or MotionShapeError.
+  virtual SourceMotion LoadSource(const SequenceRef& ref, std::string* sha256) const = 0;
   // The sequence's audio at 16 kHz mono (resampled / downmixed if the file is not); Error if
   // it is missing or unreadable. The default reads ref.audio_path.
   virtual Audio LoadAudio(const SequenceRef& ref) const;
 
   // The sequences that `selection` takes, in id order.
   std::vector<SequenceRef> Select(const CorpusSelection& selection) const;
+
+ protected:
+  // SMPL-X parameters as a SourceMotion (skeleton named from the file: smplx / smplh).
+  static SourceMotion FromSmplx(SmplxMotion motion);
 };
 
 using CorpusFactory =
