@@ -9,7 +9,10 @@ npy/npz seeds are written by numpy itself (np.lib.format.write_array, the code b
 and np.savez), so they are numpy's format, not ours; zip members get numpy's layout with a
 fixed 1980-01-01 timestamp. Audio seeds are RIFF/WAVE and AIFF files built from the format
 specifications with struct. YAML seeds are the project's shipped files (job files, G1
-description, keypoint map) plus small variants that reach other branches.
+description, keypoint map, skeleton maps) plus small variants that reach other branches. BVH
+seeds are the real CMU clips of ../shared/data/cmu_mocap/ cut to a few frames (hierarchy and
+rows kept byte for byte, the `Frames:` line set to the rows kept; CMU's data is free to use) and
+handwritten files of each shape io/bvh.h accepts, written by bvh_text() below.
 """
 import io
 import os
@@ -209,6 +212,139 @@ def keypoint_map_seeds():
     return {"g1_smplx.yaml": full}
 
 
+CMU = os.path.normpath(os.path.join(ROOT, "..", "shared", "data", "cmu_mocap"))
+
+
+def cmu_cut(name, first, count):
+    """A real CMU clip cut to `count` frame rows from row `first` (the rest byte for byte)."""
+    with open(os.path.join(CMU, name), "rb") as f:
+        lines = f.read().split(b"\n")
+    m = lines.index(b"MOTION")
+    head = lines[:m + 1] + [b"Frames: %d" % count, lines[m + 2]]
+    rows = lines[m + 3 + first:m + 3 + first + count]
+    return b"\n".join(head + rows) + b"\n"
+
+
+def bvh_text(joints, rows, frame_time=b"0.0333333", nl=b"\n", header_frames=None):
+    """A BVH from (name, parent index, offset, channels) tuples (parents first; an End Site is
+    a name None), then the rows (lists of numbers) as the file's frames."""
+    children = {}
+    for i, (_, parent, _, _) in enumerate(joints):
+        children.setdefault(parent, []).append(i)
+    out = [b"HIERARCHY"]
+
+    def emit(i, depth):
+        name, parent, offset, channels = joints[i]
+        tab = b"\t" * depth
+        if name is None:
+            out.append(tab + b"End Site")
+        else:
+            out.append(tab + (b"ROOT " if parent < 0 else b"JOINT ") + name)
+        out.append(tab + b"{")
+        out.append(tab + b"\tOFFSET " + b" ".join(b"%g" % v for v in offset))
+        if name is not None:
+            out.append(tab + b"\tCHANNELS %d" % len(channels) +
+                       b"".join(b" " + c for c in channels))
+        for c in children.get(i, []):
+            emit(c, depth + 1)
+        out.append(tab + b"}")
+
+    for r in children.get(-1, []):
+        emit(r, 0)
+    out += [b"MOTION", b"Frames: %d" % (len(rows) if header_frames is None else header_frames),
+            b"Frame Time: " + frame_time]
+    out += [b" ".join(b"%g" % v for v in row) for row in rows]
+    return nl.join(out) + nl
+
+
+ROT = [b"Zrotation", b"Yrotation", b"Xrotation"]
+POS = [b"Xposition", b"Yposition", b"Zposition"]
+
+
+def lafan1_joints():
+    """LAFAN1's 22 joints (names as published; centimetres, Y up), every joint with 6 channels
+    as LAFAN1 writes them, rough adult proportions."""
+    spec = [(b"Hips", -1, (0, 90, 0)),
+            (b"LeftUpLeg", 0, (10, -5, 0)), (b"LeftLeg", 1, (0, -42, 0)),
+            (b"LeftFoot", 2, (0, -40, 0)), (b"LeftToe", 3, (0, -8, 14)),
+            (b"RightUpLeg", 0, (-10, -5, 0)), (b"RightLeg", 5, (0, -42, 0)),
+            (b"RightFoot", 6, (0, -40, 0)), (b"RightToe", 7, (0, -8, 14)),
+            (b"Spine", 0, (0, 10, 0)), (b"Spine1", 9, (0, 12, 0)), (b"Spine2", 10, (0, 12, 0)),
+            (b"Neck", 11, (0, 18, 0)), (b"Head", 12, (0, 10, 0)),
+            (b"LeftShoulder", 11, (4, 14, 0)), (b"LeftArm", 14, (14, 0, 0)),
+            (b"LeftForeArm", 15, (28, 0, 0)), (b"LeftHand", 16, (25, 0, 0)),
+            (b"RightShoulder", 11, (-4, 14, 0)), (b"RightArm", 18, (-14, 0, 0)),
+            (b"RightForeArm", 19, (-28, 0, 0)), (b"RightHand", 20, (-25, 0, 0))]
+    return [(n, p, o, POS + ROT) for n, p, o in spec]
+
+
+def lafan1_rows(count):
+    g = np.random.default_rng(11)
+    rows = []
+    for t in range(count):
+        row = []
+        for j in range(22):
+            row += [round(float(v), 4) for v in g.normal(0, 2, 3)]  # positions (cm)
+            row += [round(float(v), 3) for v in g.normal(0, 15, 3)]  # rotations (degrees)
+        rows.append(row)
+    return rows
+
+
+def bvh_seeds():
+    chain = [(b"root", -1, (0, 0, 0), POS + ROT), (b"j1", 0, (0, 1, 0), ROT),
+             (None, 1, (0, 1, 0), [])]
+    one_row = [[0.5, 1, -0.25, 10, 20, 30, -5, 0, 5]]
+    wide = [(b"root", -1, (0, 0, 0), [b"Yrotation"])] + [
+        (b"j%d" % i, 0, (i, 1, 0), []) for i in range(30)]
+    deep = [(b"root", -1, (0, 0, 0), [b"Xrotation"])] + [
+        (b"d%d" % i, i, (0, 1, 0), [b"Xrotation"]) for i in range(8)]
+    s = {
+        "cmu_01_01_3frames.bvh": cmu_cut("01_01.bvh", 0, 3),
+        "cmu_01_03_2frames.bvh": cmu_cut("01_03.bvh", 1000, 2),
+        "lafan1_like_2frames.bvh": bvh_text(lafan1_joints(), lafan1_rows(2)),
+        "chain.bvh": bvh_text(chain, one_row),
+        "chain_crlf.bvh": bvh_text(chain, one_row * 2, nl=b"\r\n"),
+        "chain_cr.bvh": bvh_text(chain, one_row, nl=b"\r"),
+        "zero_frames.bvh": bvh_text(chain, []),
+        "frames_claim_1e9.bvh": bvh_text(chain, one_row * 2, header_frames=10**9),
+        "wide_31_joints.bvh": bvh_text(wide, [[1.0]]),
+        "deep_9.bvh": bvh_text(deep, [[float(i) for i in range(9)]]),
+        "rows_50.bvh": bvh_text([(b"r", -1, (0, 0, 0), [b"Zposition"])],
+                                [[0.01 * i] for i in range(50)], frame_time=b".0083333"),
+        "two_roots.bvh": bvh_text([(b"a", -1, (0, 0, 0), ROT), (b"b", -1, (1, 0, 0), POS)],
+                                  [[1, 2, 3, 4, 5, 6]]),
+        # What io/bvh.h allows beyond the plain shape: a BOM, lower-case keywords, braces on the
+        # name line, names with spaces and colons, 0-channel joints, several End Sites, tabs.
+        "loose_syntax.bvh": (
+            b"\xef\xbb\xbfhierarchy\nroot mixamorig:Hips {\n\toffset 0 0 0\n"
+            b"\tchannels 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation\n"
+            b"\tJOINT Left Arm {\n\t\tOFFSET 1 0 0\n\t\tCHANNELS 0\n"
+            b"\t\tEnd Site {\n\t\t\tOFFSET 1 0 0\n\t\t}\n"
+            b"\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 1 0\n\t\t}\n\t}\n}\n"
+            b"motion\nframes:\t1\nframe time:   .01\n+1.5 -2 3e-1 .5 5. 0\n"),
+    }
+    return s
+
+
+def skeleton_map_seeds():
+    sep = b"\n#==bvh==\n"
+    cmu = read("configs/skeleton_maps/cmu.yaml")
+    lafan = read("configs/skeleton_maps/lafan1.yaml")
+    names = [b"pelvis: \"mixamorig:Hips\"", b"left_hip: \"Left Up Leg\""]
+    small_map = b"skeleton: mixamo\njoints:\n  " + b"\n  ".join(names) + b"\n"
+    small_bvh = bvh_text([(b"mixamorig:Hips", -1, (0, 0, 0), POS + ROT),
+                          (b"Left Up Leg", 0, (1, -1, 0), ROT)], [[0, 1, 0, 5, 10, 15, 1, 2, 3]])
+    return {
+        "cmu.map": cmu + sep + cmu_cut("01_01.bvh", 0, 3),
+        "cmu_moving.map": cmu + sep + cmu_cut("01_03.bvh", 1000, 2),
+        "lafan1.map": lafan + sep + bvh_text(lafan1_joints(), lafan1_rows(2)),
+        "cmu_map_only.yaml": cmu,
+        # A partial map (most body joints unmapped) with quoted names: Resolve's error path.
+        "partial_quoted.map": small_map + sep + small_bvh,
+        "map_against_other_skeleton.map": lafan + sep + cmu_cut("01_01.bvh", 0, 1),
+    }
+
+
 TARGETS = {
     "npy": npy_seeds,
     "npz": npz_seeds,
@@ -216,6 +352,8 @@ TARGETS = {
     "job_config": job_seeds,
     "robot": robot_seeds,
     "keypoint_map": keypoint_map_seeds,
+    "bvh": bvh_seeds,
+    "skeleton_map": skeleton_map_seeds,
 }
 
 
