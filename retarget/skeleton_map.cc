@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include "io/error.h"
 #include "retarget/smplx_skeleton.h"
@@ -19,8 +20,11 @@ SkeletonMap SkeletonMap::Load(const std::filesystem::path& yaml_path) {
   const YAML::Node joints = r.Require(root, "", "joints");
   if (!joints.IsMap() || joints.size() == 0) r.Fail("joints", "must be a non-empty mapping");
   std::map<std::string, std::string> smplx_of_source;
+  std::set<int> mapped;
   for (const auto& entry : joints) {
-    const std::string smplx = entry.first.as<std::string>();
+    // Key(): a complex key (`? [a, b]: x`) is refused by name, not as yaml-cpp's "bad
+    // conversion".
+    const std::string smplx = r.Key(entry.first, "joints");
     const std::string key = "joints." + smplx;
     int index = -1;
     try {
@@ -28,6 +32,8 @@ SkeletonMap SkeletonMap::Load(const std::filesystem::path& yaml_path) {
     } catch (const Error&) {
       r.Fail(key, "not an SMPL-X joint name (e.g. pelvis, left_knee, spine3, right_wrist)");
     }
+    // yaml-cpp keeps both entries of a repeated key; one of them would silently be used.
+    if (!mapped.insert(index).second) r.Fail(key, "given twice");
     const std::string source = r.String(entry.second, key);
     const auto [it, fresh] = smplx_of_source.emplace(source, smplx);
     if (!fresh) r.Fail(key, "'" + source + "' already stands for " + it->second);

@@ -104,6 +104,9 @@ TEST(SkeletonMapTest, BadFilesNameTheKey) {
       {"joints:\n  pelvis: Hips\n", "skeleton: missing"},
       {"skeleton: x\njoints:\n  pelvis: Hips\nextra: 1\n", "extra: unknown key"},
       {"skeleton: x\njoints:\n  pelvis: [a, b]\n", "joints.pelvis"},
+      // Found by the skeleton_map fuzz target (tests/fuzz/regressions/skeleton_map/).
+      {"skeleton: x\njoints:\n  ? [a, b]\n  : Hips\n", "joints: keys must be plain names"},
+      {"skeleton: x\njoints:\n  pelvis: A\n  pelvis: B\n", "joints.pelvis: given twice"},
   };
   int i = 0;
   for (const auto& [text, reason] : cases) {

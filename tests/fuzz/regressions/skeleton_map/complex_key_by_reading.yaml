@@ -1,0 +1,4 @@
+skeleton: x
+joints:
+  ? [a, b]
+  : Hips

@@ -1,0 +1,4 @@
+skeleton: x
+joints:
+  pelvis: A
+  pelvis: B
