@@ -380,9 +380,13 @@ void CheckProducts(const std::vector<StageConfig>& ordered, const StageRegistry&
 CorpusConfig ParseCorpusConfig(const YAML::Node& root, const std::string& base_dir,
                                Diagnostics* d) {
   CorpusConfig c;
-  YAML::Node n = root["corpus"];
-  if (!n.IsDefined() || !n.IsMap()) {
-    d->Add(n.IsDefined() ? n : root, "corpus", "required mapping (format, path, ...)");
+  // A missing key of a const node is an invalid node, on which IsMap() throws yaml-cpp's
+  // InvalidNode; a job without `corpus:` must get the message below instead.
+  const YAML::Node found = root["corpus"];
+  const bool present = found.IsDefined();
+  YAML::Node n = present ? found : YAML::Node();
+  if (!present || !n.IsMap()) {
+    d->Add(present ? n : root, "corpus", "required mapping (format, path, ...)");
   }
   Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", d);
   c.format = p.GetString("format");

@@ -228,6 +228,18 @@ robot: missing/robot.yaml
                                               "output.shard_max_mb", "output.zip", "run.progress"));
 }
 
+// Found by the job_config fuzz target (an empty file; tests/fuzz/regressions/job_config/): a
+// job without `corpus:` escaped as yaml-cpp's InvalidNode instead of naming the key.
+TEST(JobConfig, MissingCorpusIsAConfigError) {
+  Fixture f;
+  for (const char* text : {"", "stages: [load]\n", "corpus: 3\nstages: [load]\n"}) {
+    auto errors = Errors(f.Write(text));
+    std::vector<std::string> keys;
+    for (const auto& e : errors) keys.push_back(e.key);
+    EXPECT_THAT(keys, ::testing::Contains("corpus")) << "'" << text << "'";
+  }
+}
+
 TEST(JobConfig, SetOverridesApplyAndAreValidatedLikeTheFile) {
   Fixture f;
   const std::string file = f.Write(kGood);
