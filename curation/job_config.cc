@@ -220,6 +220,11 @@ void ApplyOverride(YAML::Node root, const Override& o, Diagnostics* d) {
     d->Add(0, "--set " + o.raw, "cannot set a key on a list");
     return;
   }
+  // `output: x` then `--set output.dir=y`: a key on a scalar (yaml-cpp would throw BadSubscript).
+  if (!node.IsMap() && !node.IsNull()) {
+    d->Add(0, "--set " + o.raw, walked + " is not a mapping");
+    return;
+  }
   node[o.path.back()] = OverrideValue(o.text);
 }
 

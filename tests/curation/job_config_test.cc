@@ -261,6 +261,13 @@ TEST(JobConfig, SetOverridesApplyAndAreValidatedLikeTheFile) {
   EXPECT_THAT(bad_target[0].key, HasSubstr("--set stages.nosuch.params.x=1"));
   EXPECT_THAT(bad_target[0].message, HasSubstr("no element 'nosuch'"));
 
+  // Found by the job_config fuzz target: a key set on a scalar escaped as yaml-cpp's
+  // BadSubscript ("operator[] call on a scalar").
+  auto on_scalar = Errors(file, {"corpus.path.x=1"});
+  ASSERT_EQ(on_scalar.size(), 1u);
+  EXPECT_THAT(on_scalar[0].key, HasSubstr("--set corpus.path.x=1"));
+  EXPECT_THAT(on_scalar[0].message, HasSubstr("corpus.path is not a mapping"));
+
   auto malformed = Errors(file, {"corpus.limit"});
   ASSERT_EQ(malformed.size(), 1u);
   EXPECT_THAT(malformed[0].message, HasSubstr("key.path=value"));
