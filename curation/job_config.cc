@@ -220,6 +220,11 @@ void ApplyOverride(YAML::Node root, const Override& o, Diagnostics* d) {
     d->Add(0, "--set " + o.raw, "cannot set a key on a list");
     return;
   }
+  // `output: x` then `--set output.dir=y`: a key on a scalar (yaml-cpp would throw BadSubscript).
+  if (!node.IsMap() && !node.IsNull()) {
+    d->Add(0, "--set " + o.raw, walked + " is not a mapping");
+    return;
+  }
   node[o.path.back()] = OverrideValue(o.text);
 }
 
@@ -380,9 +385,13 @@ void CheckProducts(const std::vector<StageConfig>& ordered, const StageRegistry&
 CorpusConfig ParseCorpusConfig(const YAML::Node& root, const std::string& base_dir,
                                Diagnostics* d) {
   CorpusConfig c;
-  YAML::Node n = root["corpus"];
-  if (!n.IsDefined() || !n.IsMap()) {
-    d->Add(n.IsDefined() ? n : root, "corpus", "required mapping (format, path, ...)");
+  // A missing key of a const node is an invalid node, on which IsMap() throws yaml-cpp's
+  // InvalidNode; a job without `corpus:` must get the message below instead.
+  const YAML::Node found = root["corpus"];
+  const bool present = found.IsDefined();
+  YAML::Node n = present ? found : YAML::Node();
+  if (!present || !n.IsMap()) {
+    d->Add(present ? n : root, "corpus", "required mapping (format, path, ...)");
   }
   Params p = ResolveParams(CorpusDecls(), n.IsMap() ? n : YAML::Node(), "corpus", d);
   c.format = p.GetString("format");

@@ -228,6 +228,18 @@ robot: missing/robot.yaml
                                               "output.shard_max_mb", "output.zip", "run.progress"));
 }
 
+// Found by the job_config fuzz target (an empty file; tests/fuzz/regressions/job_config/): a
+// job without `corpus:` escaped as yaml-cpp's InvalidNode instead of naming the key.
+TEST(JobConfig, MissingCorpusIsAConfigError) {
+  Fixture f;
+  for (const char* text : {"", "stages: [load]\n", "corpus: 3\nstages: [load]\n"}) {
+    auto errors = Errors(f.Write(text));
+    std::vector<std::string> keys;
+    for (const auto& e : errors) keys.push_back(e.key);
+    EXPECT_THAT(keys, ::testing::Contains("corpus")) << "'" << text << "'";
+  }
+}
+
 TEST(JobConfig, SetOverridesApplyAndAreValidatedLikeTheFile) {
   Fixture f;
   const std::string file = f.Write(kGood);
@@ -248,6 +260,13 @@ TEST(JobConfig, SetOverridesApplyAndAreValidatedLikeTheFile) {
   ASSERT_EQ(bad_target.size(), 1u);
   EXPECT_THAT(bad_target[0].key, HasSubstr("--set stages.nosuch.params.x=1"));
   EXPECT_THAT(bad_target[0].message, HasSubstr("no element 'nosuch'"));
+
+  // Found by the job_config fuzz target: a key set on a scalar escaped as yaml-cpp's
+  // BadSubscript ("operator[] call on a scalar").
+  auto on_scalar = Errors(file, {"corpus.path.x=1"});
+  ASSERT_EQ(on_scalar.size(), 1u);
+  EXPECT_THAT(on_scalar[0].key, HasSubstr("--set corpus.path.x=1"));
+  EXPECT_THAT(on_scalar[0].message, HasSubstr("corpus.path is not a mapping"));
 
   auto malformed = Errors(file, {"corpus.limit"});
   ASSERT_EQ(malformed.size(), 1u);
