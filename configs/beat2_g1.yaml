@@ -29,7 +29,7 @@ stages:
         - {loss: foot_contact, weight: 3000}
         - {loss: skating, weight: 100}
         - {loss: smoothness, weight: 1e-4}
-        - {loss: self_collision, weight: 1000}
+        - {loss: self_collision, weight: 3000}
   - stage: robot_attributes
   - stage: retarget_metrics
 # A local defect (a second of floating, a glitch) costs only the frames around it: the clean

@@ -32,6 +32,10 @@ stages:
   - stage: ik_init
   - stage: ikeer_refine
     params:
+      # Whole-body mocap swings its arms past the hips (jumps, walks): the hand must go around
+      # the G1's wide hips, and 2 iterations per outer iteration (the default, enough for
+      # co-speech gestures) leave it 1-3 cm inside on the CMU clips; 3 keep it under 1 cm.
+      iterations: 3
       losses:
         - {loss: keypoints, weight: 1}
         - {loss: energy_envelope, weight: 0.01}
@@ -40,7 +44,7 @@ stages:
         - {loss: foot_contact, weight: 3000}
         - {loss: skating, weight: 100}
         - {loss: smoothness, weight: 1e-4}
-        - {loss: self_collision, weight: 1000}
+        - {loss: self_collision, weight: 3000}
   - stage: robot_attributes
   - stage: retarget_metrics
 # A local defect (a jump too high, a glitch) costs only the frames around it: the clean pieces of

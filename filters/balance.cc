@@ -8,63 +8,13 @@
 
 #include "io/error.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/support_polygon.h"
 #include "retarget/trajectory_kinematics.h"
 
 namespace ikeer::filters {
-namespace {
 
-// z of (b − a) × (c − a): > 0 when a, b, c turn counter-clockwise.
-double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-}
-
-double DistanceToSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                         const Eigen::Vector2d& p) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + s * ab - p).norm();
-}
-
-}  // namespace
-
-std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points) {
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  if (points.size() < 3) return points;
-  // Lower hull left to right, then upper hull right to left; `<= 0` drops collinear points.
-  std::vector<Eigen::Vector2d> hull(2 * points.size());
-  size_t k = 0;
-  for (const Eigen::Vector2d& p : points) {
-    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], p) <= 0.0) --k;
-    hull[k++] = p;
-  }
-  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
-    while (k >= lower && Cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);  // the last point is the first one again
-  return hull;
-}
-
-double SignedDistanceToConvexPolygon(const std::vector<Eigen::Vector2d>& hull,
-                                     const Eigen::Vector2d& p) {
-  if (hull.empty()) throw Error("SignedDistanceToConvexPolygon: the polygon has no vertices");
-  if (hull.size() == 1) return (hull[0] - p).norm();
-  if (hull.size() == 2) return DistanceToSegment(hull[0], hull[1], p);
-  bool inside = true;
-  double nearest = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d& a = hull[i];
-    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
-    if (Cross(a, b, p) < 0.0) inside = false;  // right of a counter-clockwise edge
-    nearest = std::min(nearest, DistanceToSegment(a, b, p));
-  }
-  return inside ? -nearest : nearest;
-}
-
+using retarget::ConvexHull;
+using retarget::SignedDistanceToConvexPolygon;
 namespace {
 
 // d/dt of the rows of X (T, 3) at fps: central differences, one-sided at the ends.
@@ -186,6 +136,24 @@ double MaxFinite(const std::vector<double>& v) {
 double BalanceTrace::zmp_outside_max() const { return MaxFinite(zmp_outside); }
 double BalanceTrace::com_outside_max() const { return MaxFinite(com_outside); }
 
+double BalanceTrace::double_support_zmp_outside_max() const {
+  std::vector<double> v;
+  for (size_t t = 0; t < zmp_outside.size(); ++t) {
+    if (double_support[t]) v.push_back(zmp_outside[t]);
+  }
+  return MaxFinite(v);
+}
+
+double BalanceTrace::double_support_zmp_outside_frac() const {
+  int n = 0, outside = 0;
+  for (size_t t = 0; t < zmp_outside.size(); ++t) {
+    if (!double_support[t] || !std::isfinite(zmp_outside[t])) continue;
+    ++n;
+    if (zmp_outside[t] > 0.0) ++outside;
+  }
+  return n > 0 ? static_cast<double>(outside) / n : std::numeric_limits<double>::quiet_NaN();
+}
+
 BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
                             const retarget::RobotTrajectory& traj, double contact_height_m) {
   const retarget::RobotModel& model = robot.model;
@@ -196,10 +164,12 @@ BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
   BalanceTrace out;
   out.zmp_outside.assign(static_cast<size_t>(T), kNaN);
   out.com_outside.assign(static_cast<size_t>(T), kNaN);
+  out.double_support.assign(static_cast<size_t>(T), false);
   retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
     retarget::TrajectoryFrameKinematics(model, traj, t, &data);
     std::vector<Eigen::Vector2d> support;
+    bool left = false, right = false;
     for (const retarget::FootDescription& foot : robot.feet) {
       std::vector<int> sole = foot.contact_points;
       if (sole.empty()) sole = {foot.toe, foot.heel};
@@ -211,11 +181,13 @@ BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
       double lowest = std::numeric_limits<double>::infinity();
       for (int pt : sole) lowest = std::min(lowest, data.p_WP[pt].z());
       const bool labelled_contact = labelled && column >= 0 && traj.contacts(t, column) > 0.5;
+      if (labelled_contact) (column == 0 ? left : right) = true;
       if (!labelled_contact && !(lowest < contact_height_m)) continue;
       for (int pt : sole) support.push_back(data.p_WP[pt].head<2>());
     }
     if (support.empty()) continue;
     ++out.support_frames;
+    out.double_support[static_cast<size_t>(t)] = left && right;
     const std::vector<Eigen::Vector2d> hull = ConvexHull(support);
     out.com_outside[t] = SignedDistanceToConvexPolygon(
         hull, Eigen::Vector2d(centroidal.p_WCm(t, 0), centroidal.p_WCm(t, 1)));

@@ -27,13 +27,15 @@
 #include <vector>
 
 #include "retarget/robot_description.h"
+#include "retarget/robot_kinematics.h"
 #include "retarget/robot_model.h"
 #include "retarget/robot_trajectory.h"
+#include "retarget/support_polygon.h"
 
 namespace ikeer::filters {
 
 // Standard gravity (m/s²).
-inline constexpr double kGravity = 9.80665;
+inline constexpr double kGravity = retarget::kStandardGravity;
 
 // The whole-body centroidal motion of a trajectory, per frame, in the world frame W.
 struct CentroidalMotion {
@@ -57,18 +59,6 @@ CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
 // than gravity: no contact force can exist) the result is not finite.
 Eigen::Vector2d ZeroMomentPoint(const CentroidalMotion& motion, int t, double gravity = kGravity);
 
-// Convex hull of 2-D points (Andrew's monotone chain): its vertices counter-clockwise, without
-// collinear or repeated points. Fewer than three non-collinear points give the one or two
-// extreme points (a point or a segment); no points give an empty hull.
-std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
-
-// Signed distance from `p` to the convex polygon `hull` (as ConvexHull returns it): the
-// Euclidean distance to the polygon when p is outside, minus the distance to the nearest edge
-// when inside (0 on the boundary). A one- or two-point hull is a point or a segment (the
-// distance to it, never negative). Throws Error for an empty hull.
-double SignedDistanceToConvexPolygon(const std::vector<Eigen::Vector2d>& hull,
-                                     const Eigen::Vector2d& p);
-
 // Balance of a trajectory, per frame: how far the ZMP and the CoM's ground projection lie outside
 // the support polygon (SignedDistanceToConvexPolygon; NaN on frames with no foot in contact,
 // +inf when no contact force can exist). Support feet: the feet the retargeting solved in
@@ -79,7 +69,10 @@ double SignedDistanceToConvexPolygon(const std::vector<Eigen::Vector2d>& hull,
 // the floor z = 0.
 struct BalanceTrace {
   std::vector<double> zmp_outside, com_outside;  // T each (m)
-  int support_frames = 0;                        // frames with a foot in contact
+  // T: both the left and the right foot labelled in contact (double support; the frames the
+  // refinement's zmp loss works on).
+  std::vector<bool> double_support;
+  int support_frames = 0;  // frames with a foot in contact
   // Support frames on which the ZMP does not exist (zmp_outside = +inf): the CoM falls at g or
   // faster, so the feet carry no load (a jump's take-off and landing frames on real mocap).
   int unloaded_frames = 0;
@@ -87,6 +80,10 @@ struct BalanceTrace {
   // single +inf would hide every other frame's margin); NaN when there are none.
   double zmp_outside_max() const;
   double com_outside_max() const;
+  // Over the double-support frames with a ZMP: the largest distance outside (NaN when there are
+  // none) and the fraction of them with the ZMP outside the polygon.
+  double double_support_zmp_outside_max() const;
+  double double_support_zmp_outside_frac() const;
 };
 BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
                             const retarget::RobotTrajectory& traj, double contact_height_m);

@@ -12,7 +12,8 @@
 
 namespace ikeer::filters {
 
-void AddFeasibilityMetrics(const retarget::RobotDescription& robot, const CollisionModel* collision,
+void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
+                           const retarget::CollisionModel* collision,
                            const retarget::RobotTrajectory& traj, const Eigen::MatrixXd& contacts,
                            curation::Metrics* m) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -47,7 +48,7 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot, const Collis
     }
     if (collision != nullptr && collision->num_capsules() > 0) {
       double lowest = std::numeric_limits<double>::infinity();
-      for (const CollisionCapsule& c : collision->capsules()) {
+      for (const retarget::CollisionCapsule& c : collision->capsules()) {
         const retarget::Pose<double>& X_WB = data.X_WB[static_cast<size_t>(c.body)];
         const double z = std::min(retarget::TransformPoint(X_WB, c.p_BA).z(),
                                   retarget::TransformPoint(X_WB, c.p_BB).z());
@@ -79,8 +80,11 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot, const Collis
     const BalanceTrace balance = MeasureBalance(robot, labelled, retarget::kSkatingHeightThreshold);
     (*m)["zmp_margin_max_m"] = balance.zmp_outside_max();
     (*m)["zmp_unloaded_frac"] = static_cast<double>(balance.unloaded_frames) / T;
+    (*m)["zmp_double_support_margin_max_m"] = balance.double_support_zmp_outside_max();
+    (*m)["zmp_double_support_outside_frac"] = balance.double_support_zmp_outside_frac();
   } else {
     (*m)["zmp_margin_max_m"] = (*m)["zmp_unloaded_frac"] = kNaN;
+    (*m)["zmp_double_support_margin_max_m"] = (*m)["zmp_double_support_outside_frac"] = kNaN;
   }
 }
 

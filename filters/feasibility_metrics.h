@@ -17,6 +17,9 @@
 //   zmp_margin_max_m                 the largest distance of the ZMP outside the support polygon
 //                                    of the contact feet (m; <= 0: always inside, by that much),
 //                                    over the frames where a ZMP exists
+//   zmp_double_support_margin_max_m  the same over the frames with both feet in contact (where
+//                                    the refinement's zmp loss works)
+//   zmp_double_support_outside_frac  the fraction of those frames with the ZMP outside
 //   zmp_unloaded_frac                contact frames without a ZMP (the CoM falls at >= g: the
 //                                    feet carry no load, a jump's take-off or landing), of all
 // Contact labels: the trajectory's (the retargeting solved for them; robot.yaml feet "left" and
@@ -27,7 +30,7 @@
 #include <Eigen/Core>
 
 #include "curation/core/sequence.h"
-#include "filters/collision_model.h"
+#include "retarget/collision_model.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_trajectory.h"
 
@@ -35,7 +38,8 @@ namespace ikeer::filters {
 
 // Adds the metrics above to `m`. `collision` may be null (the penetration figures are then
 // NaN); `contacts` (T, 2) are the labels to use when traj.contacts is empty.
-void AddFeasibilityMetrics(const retarget::RobotDescription& robot, const CollisionModel* collision,
+void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
+                           const retarget::CollisionModel* collision,
                            const retarget::RobotTrajectory& traj, const Eigen::MatrixXd& contacts,
                            curation::Metrics* m);
 

@@ -13,9 +13,9 @@
 #include "curation/core/frame_ranges.h"
 #include "curation/core/products.h"
 #include "filters/balance.h"
-#include "filters/collision_model.h"
 #include "filters/reachability_map.h"
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/ground_contact.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
@@ -33,6 +33,8 @@ using curation::Metrics;
 using curation::Params;
 using curation::Sequence;
 using curation::StageResult;
+using retarget::CollisionModel;
+using retarget::SelfContact;
 
 constexpr char kStageName[] = "robot_attributes";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

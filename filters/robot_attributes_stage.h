@@ -13,7 +13,7 @@
 //                    more than max_velocity_frame_fraction of the frames (default 0: any frame,
 //                    as ProtoMotions rejects any DoF over its speed cap). Bad frames: each frame
 //                    t whose step from t − 1 is over.
-//   self_collision   capsule penetration depth (filters/collision_model.h, the robot's
+//   self_collision   capsule penetration depth (retarget/collision_model.h, the robot's
 //                    `collision` file) > self_collision_depth_m on more than
 //                    self_collision_max_frames frames. Bad frames: those frames.
 //   unreachable      fraction of frames on which a scaled human wrist target (reach_keypoints of

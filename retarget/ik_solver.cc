@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_kinematics.h"
 
@@ -19,6 +22,8 @@ struct IkSolver::FrameState {
   const Eigen::Matrix3d* R_W_target = nullptr;
   Eigen::VectorXd q_reference;
   double sqrt_regularization = 0.0;  // 0: no regulariser this frame
+  // This frame's collision rows: capsule index pairs (≤ kIkCollisionRows) of the model.
+  std::vector<std::pair<int, int>> collision_pairs;
 };
 
 namespace {
@@ -30,16 +35,23 @@ constexpr double kTwoSqrt2 = 2.0 * kSqrt2;
 //   rows per position task:  √w (p_i(q) − p_i*)                       ∂/∂p_WR = √w I
 //   rows per rotation task:  √w 2√2 vec(quat(R_i(q) R_i*ᵀ))  (see below) ∂/∂p_WR = 0
 //   num_q rows:              √w_reg (q − q_ref)
+//   kIkCollisionRows rows:   √w_c max(0, m − d)   (collision model only; unused rows 0)
+//                            ∂/∂(p_WR, q) = −√w_c nᵀ (J_a(c_a) − J_b(c_b))
 class IkCost final : public ceres::CostFunction {
  public:
   IkCost(const RobotModel& model, const std::vector<IkTask>& tasks,
-         const IkSolver::FrameState& state, int num_residuals)
+         const IkSolver::FrameState& state, int num_residuals, const CollisionModel* collision,
+         double collision_weight, double collision_margin)
       : model_(model),
         tasks_(tasks),
         state_(state),
         nq_(model.num_q()),
+        collision_(collision),
+        sqrt_collision_weight_(std::sqrt(collision_weight)),
+        collision_margin_(collision_margin),
         data_(model),
-        J_(3, kRootColumns + model.num_q()) {
+        J_(3, kRootColumns + model.num_q()),
+        J_b_(3, kRootColumns + model.num_q()) {
     set_num_residuals(num_residuals);
     mutable_parameter_block_sizes()->push_back(3);
     mutable_parameter_block_sizes()->push_back(nq_);
@@ -109,16 +121,54 @@ class IkCost final : public ceres::CostFunction {
       residuals[row + j] = wr > 0.0 ? wr * (q(j) - state_.q_reference(j)) : 0.0;
       if (J_q != nullptr) J_q[(row + j) * nq_ + j] = wr;
     }
+    row += nq_;
+    if (collision_ != nullptr) {
+      // Rows past the frame's pairs stay 0 (residuals and Jacobians).
+      for (int k = 0; k < kIkCollisionRows; ++k) residuals[row + k] = 0.0;
+      for (size_t k = 0; k < state_.collision_pairs.size(); ++k) {
+        CollisionRow(state_.collision_pairs[k], row + static_cast<int>(k), residuals, J_root, J_q);
+      }
+    }
     return true;
   }
 
  private:
+  // One self-collision row at the current FK pass (data_).
+  void CollisionRow(const std::pair<int, int>& pair, int row, double* residuals, double* J_root,
+                    double* J_q) const {
+    const CollisionCapsule& a = collision_->capsule(pair.first);
+    const CollisionCapsule& b = collision_->capsule(pair.second);
+    const Pose<double>& X_WA = data_.X_WB[static_cast<size_t>(a.body)];
+    const Pose<double>& X_WB = data_.X_WB[static_cast<size_t>(b.body)];
+    const CapsulePairGeometry g =
+        CapsulePair(TransformPoint(X_WA, a.p_BA), TransformPoint(X_WA, a.p_BB), a.radius,
+                    TransformPoint(X_WB, b.p_BA), TransformPoint(X_WB, b.p_BB), b.radius);
+    const double penetration = collision_margin_ - g.d;
+    if (penetration <= 0.0) return;  // the row stays 0
+    const double w = sqrt_collision_weight_;
+    residuals[row] = w * penetration;
+    if (J_root == nullptr && J_q == nullptr) return;
+    BodyPointJacobian(model_, data_, a.body, g.c_a, J_);
+    BodyPointJacobian(model_, data_, b.body, g.c_b, J_b_);
+    const Eigen::RowVectorXd dd = g.n.transpose() * (J_ - J_b_);  // ∂d/∂(p_WR, q)
+    if (J_root != nullptr) {
+      for (int c = 0; c < 3; ++c) J_root[row * 3 + c] = -w * dd(c);
+    }
+    if (J_q != nullptr) {
+      for (int j = 0; j < nq_; ++j) J_q[row * nq_ + j] = -w * dd(kRootColumns + j);
+    }
+  }
+
   const RobotModel& model_;
   const std::vector<IkTask>& tasks_;
   const IkSolver::FrameState& state_;
   const int nq_;
+  const CollisionModel* collision_;
+  const double sqrt_collision_weight_;
+  const double collision_margin_;
   mutable RobotData<double> data_;
   mutable Eigen::MatrixXd J_;
+  mutable Eigen::MatrixXd J_b_;
 };
 
 double RotationAngle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
@@ -128,7 +178,8 @@ double RotationAngle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
 
 }  // namespace
 
-IkSolver::IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkOptions& options)
+IkSolver::IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkOptions& options,
+                   const CollisionModel* collision)
     : model_(model),
       tasks_(std::move(tasks)),
       options_(options),
@@ -159,12 +210,26 @@ IkSolver::IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkO
     throw Error("IkSolver: regularization and iteration counts must be >= 0");
   }
   num_residuals_ += model.num_q();
+  if (!(options_.self_collision_weight >= 0.0) || !std::isfinite(options_.self_collision_weight) ||
+      !(options_.self_collision_margin_m >= 0.0) ||
+      !(options_.self_collision_activation_m >= 0.0)) {
+    throw Error("IkSolver: the self-collision weight, margin and activation must be >= 0");
+  }
+  if (options_.self_collision_weight > 0.0) {
+    if (collision == nullptr) {
+      throw Error("IkSolver: a self-collision weight needs the robot's collision model");
+    }
+    collision_ = collision;
+    collision_rows_ = kIkCollisionRows;
+    num_residuals_ += collision_rows_;
+  }
   state_->q_reference = Eigen::VectorXd::Zero(model.num_q());
 
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  IkCost* cost = new IkCost(model_, tasks_, *state_, num_residuals_);
+  IkCost* cost = new IkCost(model_, tasks_, *state_, num_residuals_, collision_,
+                            options_.self_collision_weight, options_.self_collision_margin_m);
   cost_ = cost;
   problem_->AddResidualBlock(cost, nullptr, root_.data(), q_.data());
   for (int j = 0; j < model.num_q(); ++j) {
@@ -190,6 +255,7 @@ IkFrameResult IkSolver::Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d
   for (int a = 0; a < 3; ++a) root_[static_cast<size_t>(a)] = (*p_WR)(a);
   for (int j = 0; j < model_.num_q(); ++j) q_[static_cast<size_t>(j)] = q0(j);
   SetFrame(R_WR, p_W_target, R_W_target, q_reference);
+  SelectCollisionPairs(R_WR, *p_WR, q0);
 
   ceres::Solver::Options so;
   so.linear_solver_type = options_.dense_qr ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
@@ -201,13 +267,24 @@ IkFrameResult IkSolver::Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d
   so.parameter_tolerance = options_.parameter_tolerance;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, problem_.get(), &summary);
 
   IkFrameResult result;
-  result.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-  result.cost = summary.final_cost;
-  result.usable = summary.IsSolutionUsable();
+  // The pairs are chosen at the start; a solve that travels far (a cold start, a hand swinging
+  // ~10 cm in a frame) can bring a pair that had no row into the margin. Then the pairs are
+  // chosen again at the solution and the solve continues from there (at most twice more).
+  constexpr int kMaxCollisionRounds = 3;
+  for (int round = 0; round < kMaxCollisionRounds; ++round) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, problem_.get(), &summary);
+    result.iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
+    result.cost = summary.final_cost;
+    result.usable = summary.IsSolutionUsable();
+    if (!result.usable || collision_ == nullptr) break;
+    const Eigen::Map<const Eigen::Vector3d> p_now(root_.data());
+    const Eigen::Map<const Eigen::VectorXd> q_now(q_.data(), model_.num_q());
+    if (!MissedCollisionPair(R_WR, p_now, q_now)) break;
+    SelectCollisionPairs(R_WR, p_now, q_now);
+  }
   if (result.usable) {
     for (int a = 0; a < 3; ++a) (*p_WR)(a) = root_[static_cast<size_t>(a)];
     for (int j = 0; j < model_.num_q(); ++j) (*q)(j) = q_[static_cast<size_t>(j)];
@@ -215,6 +292,19 @@ IkFrameResult IkSolver::Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d
     *q = q0;
   }
   return result;
+}
+
+bool IkSolver::MissedCollisionPair(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                                   const Eigen::VectorXd& q) {
+  ForwardKinematics(model_, p_WR, R_WR, q, &error_data_);
+  const std::vector<double> d = collision_->PairDistances(error_data_);
+  const std::vector<std::pair<int, int>>& pairs = collision_->pairs();
+  const std::vector<std::pair<int, int>>& rows = state_->collision_pairs;
+  for (size_t k = 0; k < d.size(); ++k) {
+    if (d[k] >= options_.self_collision_margin_m) continue;
+    if (std::find(rows.begin(), rows.end(), pairs[k]) == rows.end()) return true;
+  }
+  return false;
 }
 
 void IkSolver::SetFrame(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
@@ -234,12 +324,43 @@ void IkSolver::SetFrame(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_
   }
 }
 
+void IkSolver::SelectCollisionPairs(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                                    const Eigen::VectorXd& q) {
+  state_->collision_pairs.clear();
+  if (collision_ == nullptr) return;
+  ForwardKinematics(model_, p_WR, R_WR, q, &error_data_);
+  const std::vector<double> d = collision_->PairDistances(error_data_);
+  const double reach = options_.self_collision_margin_m + options_.self_collision_activation_m;
+  std::vector<int> near;
+  for (size_t k = 0; k < d.size(); ++k) {
+    if (d[k] < reach) near.push_back(static_cast<int>(k));
+  }
+  // The closest first; ties by pair index, so the choice is deterministic.
+  std::stable_sort(near.begin(), near.end(), [&](int a, int b) {
+    return d[static_cast<size_t>(a)] < d[static_cast<size_t>(b)];
+  });
+  if (near.size() > static_cast<size_t>(kIkCollisionRows)) near.resize(kIkCollisionRows);
+  // Rows in pair order: a pose nearby keeps the same row for the same pair.
+  std::sort(near.begin(), near.end());
+  for (int k : near) state_->collision_pairs.push_back(collision_->pairs()[static_cast<size_t>(k)]);
+}
+
+double IkSolver::MinPairDistance(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                                 const Eigen::VectorXd& q) {
+  if (collision_ == nullptr) return std::numeric_limits<double>::infinity();
+  ForwardKinematics(model_, p_WR, R_WR, q, &error_data_);
+  const std::vector<double> d = collision_->PairDistances(error_data_);
+  return d.empty() ? std::numeric_limits<double>::infinity()
+                   : *std::min_element(d.begin(), d.end());
+}
+
 void IkSolver::Evaluate(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
                         const Eigen::VectorXd& q, const Eigen::Vector3d* p_W_target,
                         const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference,
                         Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
   if (q.size() != model_.num_q()) ClampToLimits(q);  // throws the size error
   SetFrame(R_WR, p_W_target, R_W_target, q_reference);
+  SelectCollisionPairs(R_WR, p_WR, q);
   const int nq = model_.num_q();
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajor J_root(num_residuals_, 3);
@@ -259,6 +380,7 @@ void IkSolver::EvaluateTasks(const Eigen::Matrix3d& R_WR, const double* x,
                              const Eigen::Vector3d* p_W_target, const Eigen::Matrix3d* R_W_target,
                              double* residuals, double* jacobian) {
   SetFrame(R_WR, p_W_target, R_W_target, nullptr);
+  state_->collision_pairs.clear();  // the tasks' rows only: no collision work
   const int nq = model_.num_q();
   const int nr = num_residuals_;
   const int nt = num_task_residuals();
@@ -319,6 +441,7 @@ IkSequence SolveIkSequence(IkSolver* solver, const RetargetTargets& targets, int
   out.iterations.assign(static_cast<size_t>(n), 0);
   out.position_error = Eigen::MatrixXd::Zero(n, K);
   out.rotation_error = Eigen::MatrixXd::Zero(n, K);
+  if (solver->has_collision()) out.min_pair_distance_m.assign(static_cast<size_t>(n), 0.0);
 
   Eigen::VectorXd q = solver->ClampToLimits(q_start);
   Eigen::VectorXd q_prev = q;
@@ -343,6 +466,9 @@ IkSequence SolveIkSequence(IkSolver* solver, const RetargetTargets& targets, int
     for (int k = 0; k < K; ++k) {
       out.position_error(i, k) = e.position_m[static_cast<size_t>(k)];
       out.rotation_error(i, k) = e.rotation_rad[static_cast<size_t>(k)];
+    }
+    if (solver->has_collision()) {
+      out.min_pair_distance_m[static_cast<size_t>(i)] = solver->MinPairDistance(R_WR, p_WR, q);
     }
     q_prev = q;
   }

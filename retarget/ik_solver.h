@@ -2,7 +2,8 @@
 // joints that best place a set of robot points and orient a set of robot frames,
 //
 //   min_{p_WR, q}  Σ_i w_i^p ‖p_i* − p_i(p_WR, q)‖²  +  w_i^r ‖R_i* − R_i(q)‖²_F
-//                  + w_reg ‖q − q_ref‖²,      lower ≤ q ≤ upper   (URDF limits),
+//                  + w_reg ‖q − q_ref‖²  +  w_c Σ_pairs max(0, m − d_ab(p_WR, q))²,
+//                                               lower ≤ q ≤ upper   (URDF limits),
 //
 // with the root orientation R_WR given (retargeting inherits it from the human). The costs use
 // the robot model's analytic Jacobians (robot_kinematics.h): one FK pass per evaluation, no
@@ -18,9 +19,18 @@
 // Residuals: 3 per position task, √w (p − p*); 3 per rotation task, √w · 2√2 · v with (w_e, v)
 // the unit quaternion (w_e >= 0) of the error rotation R R*ᵀ — its square is 8 sin²(θ/2), which
 // is exactly ‖R − R*‖²_F, with a third of the rows of vec(R − R*); and num_q regularisation
-// rows. Tasks with weight 0 contribute no rows. Derivatives, for joint j with world axis a_j
-// and origin o_j on the task's path:
+// rows; and, with a collision model, kIkCollisionRows self-collision rows. Tasks with weight 0
+// contribute no rows. Derivatives, for joint j with world axis a_j and origin o_j on the task's
+// path:
 //   ∂p/∂q_j = a_j × (p − o_j),  ∂p/∂p_WR = I,  ∂(2√2 v)/∂q_j = √2 (w_e a_j − v × a_j).
+//
+// Self-collision (the cheap version of the refinement's `self_collision` loss): a hinge
+// √w_c · max(0, m − d) on the signed distance d of a capsule pair (retarget/collision_model.h),
+// ∂d = nᵀ (J_a(c_a) − J_b(c_b)). Which pairs: at most kIkCollisionRows, the closest of those
+// nearer than m + activation at the frame's start (the previous frame's solution), chosen once
+// per frame so a far pair costs one distance, not a Jacobian (and chosen again at the solution,
+// and the solve continued, when a pair without a row ended inside the margin). A frame
+// therefore cannot pull a hand through a hip it started beside: the hand slides around it.
 //
 // Thread safety: not thread-safe (the Problem and the FK workspace are mutable members); build
 // one solver per worker thread. Deterministic: single-threaded Ceres, fixed options.
@@ -42,7 +52,11 @@ class Problem;
 
 namespace ikeer::retarget {
 
+class CollisionModel;
 class RetargetTargets;
+
+// Self-collision rows of a solver built with a collision model (unused rows are 0).
+inline constexpr int kIkCollisionRows = 24;
 
 // One tracked robot point and frame (a keypoint).
 struct IkTask {
@@ -64,6 +78,12 @@ struct IkOptions {
   double function_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
+  // Self-collision hinge (only with a collision model): weight w_c (per m²; 0 = off), margin m
+  // (the surfaces are held this far apart) and activation (pairs nearer than m + this at the
+  // frame's start get a row; a hand moves up to ~10 cm per frame at 30 fps in a fast swing).
+  double self_collision_weight = 0.0;
+  double self_collision_margin_m = 0.02;
+  double self_collision_activation_m = 0.1;
 };
 
 struct IkFrameResult {
@@ -80,9 +100,11 @@ struct IkTaskErrors {
 
 class IkSolver {
  public:
-  // `model` must outlive the solver. Throws Error for a task on a body or frame the model
-  // lacks, or with negative / non-finite weights, naming the task.
-  IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkOptions& options);
+  // `model` (and `collision`, when given) must outlive the solver. Throws Error for a task on a
+  // body or frame the model lacks, or with negative / non-finite weights, naming the task, and
+  // for a positive self_collision_weight without a collision model.
+  IkSolver(const RobotModel& model, std::vector<IkTask> tasks, const IkOptions& options,
+           const CollisionModel* collision = nullptr);
   ~IkSolver();
   IkSolver(const IkSolver&) = delete;
   IkSolver& operator=(const IkSolver&) = delete;
@@ -92,6 +114,8 @@ class IkSolver {
   const IkOptions& options() const { return options_; }
   int num_tasks() const { return static_cast<int>(tasks_.size()); }
   int num_residuals() const { return num_residuals_; }
+  // Whether the solver keeps capsule pairs apart (a collision model and a positive weight).
+  bool has_collision() const { return collision_ != nullptr; }
 
   // Solves one frame. p_WR and q hold the start on input (q is clamped into the limits first)
   // and the solution on output. p_W_target / R_W_target: num_tasks() entries each (entries of
@@ -100,6 +124,10 @@ class IkSolver {
   IkFrameResult Solve(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
                       const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference,
                       int max_iterations, Eigen::Vector3d* p_WR, Eigen::VectorXd* q);
+
+  // The smallest capsule-pair signed distance at a pose (m; +inf without a collision model).
+  double MinPairDistance(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                         const Eigen::VectorXd& q);
 
   // Errors of every task (whatever its weight) at the pose (R_WR, p_WR, q).
   IkTaskErrors Errors(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
@@ -117,7 +145,7 @@ class IkSolver {
   // regulariser's num_q rows) at x = [p_WR (3), q (num_q)], written into caller buffers:
   // residuals (num_task_residuals()), jacobian (row-major num_task_residuals() x (3 + num_q),
   // or null). No allocation: the refinement's keypoint loss calls it per frame and iteration.
-  int num_task_residuals() const { return num_residuals_ - model_.num_q(); }
+  int num_task_residuals() const { return num_residuals_ - model_.num_q() - collision_rows_; }
   void EvaluateTasks(const Eigen::Matrix3d& R_WR, const double* x,
                      const Eigen::Vector3d* p_W_target, const Eigen::Matrix3d* R_W_target,
                      double* residuals, double* jacobian);
@@ -130,10 +158,18 @@ class IkSolver {
  private:
   void SetFrame(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d* p_W_target,
                 const Eigen::Matrix3d* R_W_target, const Eigen::VectorXd* q_reference);
+  // Chooses the frame's collision pairs at the pose (R_WR, p_WR, q).
+  void SelectCollisionPairs(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                            const Eigen::VectorXd& q);
+  // Whether a pair without a row is inside the margin at the pose.
+  bool MissedCollisionPair(const Eigen::Matrix3d& R_WR, const Eigen::Vector3d& p_WR,
+                           const Eigen::VectorXd& q);
 
   const RobotModel& model_;
   std::vector<IkTask> tasks_;
   IkOptions options_;
+  const CollisionModel* collision_ = nullptr;  // null or weight 0: no collision rows
+  int collision_rows_ = 0;
   int num_residuals_ = 0;
   // EvaluateTasks' scratch (row-major blocks as the cost writes them).
   std::vector<double> scratch_r_, scratch_J_root_, scratch_J_q_;
@@ -154,6 +190,9 @@ struct IkSequence {
   Eigen::MatrixXd position_error;  // (frames, tasks) m
   Eigen::MatrixXd rotation_error;  // (frames, tasks) rad
   int unusable_frames = 0;         // frames where Ceres reported no usable solution
+  // Per frame, the smallest capsule-pair signed distance (m, < 0: links interpenetrate); empty
+  // when the solver has no collision term.
+  std::vector<double> min_pair_distance_m;
 };
 
 // Solves frames [begin, end) of `targets` in order (tasks in keypoint order, one per keypoint):

@@ -15,7 +15,7 @@
 //   points:     {<point>: {link: <urdf link>, p: [x, y, z]}}  (metres, in the link's frame)
 //   feet:       {<foot>: {link: <urdf link>, toe: <point>, heel: <point>,
 //                         contact_points: [<point>, ...]}}     (points on that link)
-//   collision:  optional; the self-collision capsules (filters/collision_model.h), relative to
+//   collision:  optional; the self-collision capsules (retarget/collision_model.h), relative to
 //               robot.yaml's folder. Only its path is kept here: the file is read (and a
 //               missing one reported) by the filters that use it.
 // Every Error names the robot.yaml path and the key or name at fault (and the URDF path when

@@ -131,6 +131,9 @@ const Eigen::Matrix<T, 3, 1>& PointPosition(const RobotModel& model, const Robot
   return data.p_WP[point];
 }
 
+// Standard gravity (m/s²): the balance check's and the zmp loss's g.
+inline constexpr double kStandardGravity = 9.80665;
+
 // Whole-body centre of mass in W: the mass-weighted mean of the bodies' centres of mass
 // (each body's inertial already includes the links fixed to it).
 template <typename T>

@@ -20,7 +20,7 @@ stages:
         - {loss: foot_contact, weight: 3000}
         - {loss: skating, weight: 100}
         - {loss: smoothness, weight: 1e-4}
-        - {loss: self_collision, weight: 1000}
+        - {loss: self_collision, weight: 3000}
   - stage: retarget_metrics
 output:
   dir: ../../demo_out/ikeer_no_ee

@@ -80,6 +80,9 @@ const std::vector<Column>& FeasibilityColumns() {
       {"zmp_margin_max", "max ZMP margin (m) ↓",
        "the largest distance of the zero-moment point (whole-body dynamics) outside the "
        "support polygon of the contact feet over every scored frame; <= 0: always inside"},
+      {"zmp_double_support_outside", "ZMP outside, double support ↓",
+       "fraction of the frames with both feet labelled in contact on which the zero-moment "
+       "point lies outside the two soles' polygon (the frames the zmp loss works on)"},
   };
   return columns;
 }

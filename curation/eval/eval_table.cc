@@ -186,7 +186,7 @@ std::map<std::string, double> FeasibilityColumns(const VariantListing& listing,
     out[p + "_depth"] = depth.Mean();
     out[p + "_max"] = largest.value;
   }
-  WeightedMean sliding, preservation;
+  WeightedMean sliding, preservation, double_support;
   Largest zmp;
   for (const std::string& key : scored) {
     const KeptRow& kept = listing.kept.at(key);
@@ -194,10 +194,12 @@ std::map<std::string, double> FeasibilityColumns(const VariantListing& listing,
     sliding.Add(kept.metrics, "sliding_frac", w);
     preservation.Add(kept.metrics, "contact_preservation", w);
     zmp.Add(kept.metrics, "zmp_margin_max_m");
+    double_support.Add(kept.metrics, "zmp_double_support_outside_frac", w);
   }
   out["sliding_duration"] = sliding.Mean();
   out["contact_preservation"] = preservation.Mean();
   out["zmp_margin_max"] = zmp.value;
+  out["zmp_double_support_outside"] = double_support.Mean();
   return out;
 }
 
@@ -341,7 +343,8 @@ const std::vector<std::string>& FeasibilityKeys() {
                                                 "penetration_self_max",
                                                 "sliding_duration",
                                                 "contact_preservation",
-                                                "zmp_margin_max"};
+                                                "zmp_margin_max",
+                                                "zmp_double_support_outside"};
   return keys;
 }
 
@@ -364,7 +367,8 @@ const std::vector<std::pair<std::string, std::string>>& EvalUnits() {
       {"penetration_self_max", "m"},
       {"sliding_duration", "1 (fraction of contact frames)"},
       {"contact_preservation", "1 (fraction of contact frames)"},
-      {"zmp_margin_max", "m"}};
+      {"zmp_margin_max", "m"},
+      {"zmp_double_support_outside", "1 (fraction of double-support frames)"}};
   return units;
 }
 

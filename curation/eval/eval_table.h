@@ -42,6 +42,7 @@
 //                                    contact_preservation
 //       zmp_margin_max                      the largest zmp_margin_max_m (m outside the support
 //                                    polygon; <= 0: the ZMP stayed inside everywhere)
+//       zmp_double_support_outside          frame-weighted mean of zmp_double_support_outside_frac
 //   human (the source, one row for all variants: the reference retargeting should approach)
 //       align: BC of the 13 upper-body joints U with BEAT2's mean joint speeds (the code of
 //       record, HumanAlign); align_links: the like-for-like figure, BC of the joints the

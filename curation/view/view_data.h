@@ -55,7 +55,7 @@ struct ViewRobot {
   Marker marker_pelvis, marker_left_hand, marker_right_hand;
 };
 
-// A capsule in a body's frame (filters/collision_model.h gives them so; the caller converts).
+// A capsule in a body's frame (retarget/collision_model.h gives them so; the caller converts).
 struct BodyCapsule {
   int body = 0;
   Eigen::Vector3d p_BA, p_BB;

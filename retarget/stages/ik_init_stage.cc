@@ -9,6 +9,7 @@
 
 #include "curation/core/products.h"
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_setup.h"
@@ -31,6 +32,24 @@ IkOptions OptionsFromParams(const Params& p) {
   o.cold_start_iterations = static_cast<int>(p.GetInt("cold_start_iterations"));
   o.regularization = p.GetDouble("regularization");
   o.dense_qr = p.GetString("linear_solver") == "dense_qr";
+  o.self_collision_weight = p.GetDouble("self_collision_weight");
+  o.self_collision_margin_m = p.GetDouble("self_collision_margin_m");
+  o.self_collision_activation_m = p.GetDouble("self_collision_activation_m");
+  return o;
+}
+
+// The robot's capsules when the collision term is on and the robot declares them; null (the term
+// off) otherwise.
+std::unique_ptr<const CollisionModel> LoadCollision(const RobotDescription& robot,
+                                                    const Params& p) {
+  if (p.GetDouble("self_collision_weight") <= 0.0 || robot.collision_path.empty()) return nullptr;
+  return std::make_unique<const CollisionModel>(
+      CollisionModel::Load(robot.collision_path, robot.model));
+}
+
+IkOptions OptionsFor(const Params& p, const CollisionModel* collision) {
+  IkOptions o = OptionsFromParams(p);
+  if (collision == nullptr) o.self_collision_weight = 0.0;
   return o;
 }
 
@@ -39,10 +58,11 @@ class IkInitStage : public curation::Stage {
   IkInitStage(const Params& p, const curation::JobResources& r)
       : robot_(RequireRobot(r)),
         setup_(r.retarget),
+        collision_(LoadCollision(*robot_, p)),
         solver_(robot_->model,
                 IkTasksFromMap(setup_->map, kStageName, p.GetDouble("position_weight_scale"),
                                p.GetDouble("rotation_weight_scale")),
-                OptionsFromParams(p)),
+                OptionsFor(p, collision_.get()), collision_.get()),
         q_start_(Eigen::VectorXd::Zero(robot_->model.num_q())) {}
 
   StageResult Process(Sequence& seq) override {
@@ -68,6 +88,13 @@ class IkInitStage : public curation::Stage {
     m["iterations_mean"] = it_sum / static_cast<double>(run.iterations.size());
     m["iterations_max"] = it_max;
     m["unusable_frames"] = run.unusable_frames;
+    // 1 when the links were kept apart (a robot without capsules has no collision term).
+    m["self_collision_term"] = solver_.has_collision() ? 1 : 0;
+    if (!run.min_pair_distance_m.empty()) {
+      const double d_min =
+          *std::min_element(run.min_pair_distance_m.begin(), run.min_pair_distance_m.end());
+      m["self_collision_depth_max_m"] = std::max(0.0, -d_min);
+    }
     return StageResult::Keep(std::move(m));
   }
 
@@ -104,8 +131,9 @@ class IkInitStage : public curation::Stage {
     (*m)["rot_err_max_rad"] = r_max;
   }
 
-  std::shared_ptr<const RobotDescription> robot_;  // keeps the model alive for solver_
-  std::shared_ptr<const RetargetSetup> setup_;     // and the map
+  std::shared_ptr<const RobotDescription> robot_;    // keeps the model alive for solver_
+  std::shared_ptr<const RetargetSetup> setup_;       // and the map
+  std::unique_ptr<const CollisionModel> collision_;  // null: no collision term
   IkSolver solver_;
   Eigen::VectorXd q_start_;
 };
@@ -122,6 +150,18 @@ curation::StageInfo IkInitStageInfo() {
       .Double("rotation_weight_scale", 1.0, 0.0, 1e6, "multiplies every ik_init rotation weight")
       .String("linear_solver", "dense_normal_cholesky", "Ceres linear solver",
               {"dense_normal_cholesky", "dense_qr"})
+      .Double("self_collision_weight", 1e4, 0.0, 1e9,
+              "weight of the hinge max(0, margin - capsule distance)^2 (per m^2) keeping the "
+              "links apart, on the capsules of robot.yaml's `collision` file (a robot without "
+              "one has no such term; 0 = off): a hand the human holds at its thigh ends beside "
+              "the robot's hip, not in it")
+      .Double("self_collision_margin_m", 0.02, 0.0, 0.5,
+              "the capsule surfaces are held this far apart (m); twice the refinement's "
+              "margin, so the refinement starts with room to smooth the path a hand takes "
+              "around a hip")
+      .Double("self_collision_activation_m", 0.1, 0.0, 1.0,
+              "pairs nearer than margin + this at the frame's start (the previous frame's "
+              "pose) get a row (m); a hand moves up to ~0.1 m per frame in a fast swing")
       .Moved("keypoint_map", "moved to the job's `retarget.keypoint_map`")
       .Moved("contact_max_step_m", "moved to the job's `retarget.contact_max_step_m`")
       .Moved("contact_height_band_m", "moved to the job's `retarget.contact_height_band_m`");

@@ -49,8 +49,8 @@ class RetargetMetricsStage : public curation::Stage {
       foot_side_.push_back(static_cast<int>(f));
     }
     if (!robot_->collision_path.empty()) {
-      collision_ = std::make_unique<filters::CollisionModel>(
-          filters::CollisionModel::Load(robot_->collision_path, robot_->model));
+      collision_ = std::make_unique<retarget::CollisionModel>(
+          retarget::CollisionModel::Load(robot_->collision_path, robot_->model));
     }
   }
 
@@ -189,7 +189,7 @@ class RetargetMetricsStage : public curation::Stage {
   std::shared_ptr<const RetargetSetup> setup_;
   const KeypointMap* map_ = nullptr;       // setup_->map
   const MetricPointSets* sets_ = nullptr;  // the map's metric point sets (the job's setup)
-  std::unique_ptr<filters::CollisionModel> collision_;  // null: the robot declares no capsules
+  std::unique_ptr<retarget::CollisionModel> collision_;  // null: the robot declares no capsules
   std::vector<int> mpjpe_keypoints_, human_upper_, foot_points_, foot_side_;
 };
 

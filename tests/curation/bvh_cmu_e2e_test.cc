@@ -73,7 +73,15 @@ TEST_F(CmuPipelineTest, BothClipsRunThroughTheShippedJob) {
     EXPECT_LE(m["retarget_metrics"]["foot_contact_m"].get<double>(), 0.002);
     EXPECT_LE(m["retarget_metrics"]["skating_mps"].get<double>(), 0.03);
     EXPECT_LT(m["retarget_metrics"]["jerk_mps3"].get<double>(), 300.0);
+    // The hands swing past the G1's wide hips (01_01 jumps): ik_init keeps them out and the
+    // refinement keeps them within 1 cm (before the ik_init term: 2.3 cm; 5 cm with refinement
+    // iterations raised, which pulled the popped path straight through the hip).
+    EXPECT_LE(m["retarget_metrics"]["penetration_self_max_m"].get<double>(), 0.01);
+    EXPECT_LE(m["ik_init"]["self_collision_depth_max_m"].get<double>(), 0.005);
   }
+  // 01_01 is clean motion: nothing of it is cut (before ik_init's collision term, a hand deep
+  // in the pelvis cut it in two).
+  EXPECT_EQ(kept_per_clip["01_01"], 1);
   EXPECT_GE(kept_per_clip["01_01"], 1);
   EXPECT_GE(kept_per_clip["01_03"], 1);
 

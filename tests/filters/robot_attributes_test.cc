@@ -33,6 +33,7 @@
 #include "io/error.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/support_polygon.h"
 
 namespace ikeer::filters {
 namespace {
@@ -451,7 +452,7 @@ TEST_F(RobotAttributesTest, FirstFailingCheckInOrderGivesTheReason) {
 TEST(BalanceGeometryTest, HullAndSignedDistanceByHand) {
   // A 2 x 1 rectangle with interior, repeated and collinear points.
   const std::vector<Eigen::Vector2d> hull =
-      ConvexHull({{0, 0}, {2, 0}, {2, 1}, {0, 1}, {1, 0.5}, {1, 0}, {2, 1}, {0.5, 0.2}});
+      retarget::ConvexHull({{0, 0}, {2, 0}, {2, 1}, {0, 1}, {1, 0.5}, {1, 0}, {2, 1}, {0.5, 0.2}});
   ASSERT_EQ(hull.size(), 4u);
   double area = 0;  // shoelace: counter-clockwise gives +2
   for (size_t i = 0; i < hull.size(); ++i) {
@@ -460,17 +461,22 @@ TEST(BalanceGeometryTest, HullAndSignedDistanceByHand) {
     area += 0.5 * (p.x() * q.y() - q.x() * p.y());
   }
   EXPECT_NEAR(area, 2.0, 1e-15);
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(hull, {1, 0.5}), -0.5, 1e-15);    // centre
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(hull, {1.8, 0.5}), -0.2, 1e-15);  // near x = 2
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(hull, {3, 0.5}), 1.0, 1e-15);     // beyond an edge
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(hull, {5, 5}), 5.0, 1e-15);       // corner: 3-4-5
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(hull, {2, 0.3}), 0.0, 1e-15);     // on the boundary
+  EXPECT_NEAR(retarget::SignedDistanceToConvexPolygon(hull, {1, 0.5}), -0.5, 1e-15);  // centre
+  EXPECT_NEAR(retarget::SignedDistanceToConvexPolygon(hull, {1.8, 0.5}), -0.2,
+              1e-15);  // near x = 2
+  EXPECT_NEAR(retarget::SignedDistanceToConvexPolygon(hull, {3, 0.5}), 1.0,
+              1e-15);                                                              // beyond an edge
+  EXPECT_NEAR(retarget::SignedDistanceToConvexPolygon(hull, {5, 5}), 5.0, 1e-15);  // corner: 3-4-5
+  EXPECT_NEAR(retarget::SignedDistanceToConvexPolygon(hull, {2, 0.3}), 0.0,
+              1e-15);  // on the boundary
   // Degenerate hulls: a segment and a point.
-  const std::vector<Eigen::Vector2d> seg = ConvexHull({{0, 0}, {1, 0}, {2, 0}});
+  const std::vector<Eigen::Vector2d> seg = retarget::ConvexHull({{0, 0}, {1, 0}, {2, 0}});
   ASSERT_EQ(seg.size(), 2u);
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(seg, {1, 1}), 1.0, 1e-15);
-  EXPECT_NEAR(SignedDistanceToConvexPolygon(ConvexHull({{1, 1}, {1, 1}}), {4, 5}), 5.0, 1e-15);
-  EXPECT_THROW(SignedDistanceToConvexPolygon({}, {0, 0}), Error);
+  EXPECT_NEAR(retarget::SignedDistanceToConvexPolygon(seg, {1, 1}), 1.0, 1e-15);
+  EXPECT_NEAR(
+      retarget::SignedDistanceToConvexPolygon(retarget::ConvexHull({{1, 1}, {1, 1}}), {4, 5}), 5.0,
+      1e-15);
+  EXPECT_THROW(retarget::SignedDistanceToConvexPolygon({}, {0, 0}), Error);
 }
 
 }  // namespace

@@ -11,8 +11,7 @@ target_link_libraries(ikeer_fuzz_util PUBLIC ikeer_io PRIVATE ikeer_warnings)
 target_compile_definitions(ikeer_fuzz_util PRIVATE IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Each target links only the libraries its parser lives in (so the format targets build and
-# link in seconds, without the solver stack). The capsule reader is one file of the stages
-# library, compiled into the robot target directly for that reason.
+# link in seconds, without the solver stack).
 set(libs_npy ikeer_io)
 set(libs_npz ikeer_io)
 set(libs_audio ikeer_io)
@@ -20,7 +19,6 @@ set(libs_keypoint_map ikeer_retarget ikeer_io)
 set(libs_bvh ikeer_io)
 set(libs_skeleton_map ikeer_retarget ikeer_io)
 set(libs_robot ikeer_retarget ikeer_io)
-set(srcs_robot ${PROJECT_SOURCE_DIR}/filters/collision_model.cc)
 set(libs_job_config ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
 
 file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)

@@ -1,6 +1,6 @@
 // Fuzz target: a robot description (retarget/robot_description.h LoadRobotDescription) — the
 // robot.yaml reader, urdfdom's URDF parser and RobotModel's tree building — and its collision
-// capsules (filters/collision_model.h), then FK and the capsule distances at the zero pose.
+// capsules (retarget/collision_model.h), then FK and the capsule distances at the zero pose.
 // Input layout: robot.yaml, a line `#==urdf==`, the URDF, a line `#==collision==`, the
 // capsules file; they are written as robot.yaml, robot.urdf and collision.yaml in one folder,
 // which the seeds' robot.yaml names (tests/fuzz/make_corpus.py).
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "filters/collision_model.h"
 #include "fuzz_util.h"
+#include "retarget/collision_model.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
 
@@ -35,8 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     retarget::ForwardKinematics(robot.model, Eigen::Vector3d::Zero().eval(),
                                 Eigen::Matrix3d::Identity().eval(), q, &fk);
     if (!robot.collision_path.empty()) {
-      const filters::CollisionModel capsules =
-          filters::CollisionModel::Load(robot.collision_path, robot.model);
+      const retarget::CollisionModel capsules =
+          retarget::CollisionModel::Load(robot.collision_path, robot.model);
       (void)capsules.Deepest(fk);
     }
   });

@@ -9,7 +9,8 @@
 
 #include "common/test_util.h"
 #include "curation/core/diagnostics.h"
-#include "filters/collision_model.h"
+#include "filters/balance.h"
+#include "retarget/collision_model.h"
 #include "retarget/ik_solver.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/keypoint_tasks.h"
@@ -19,9 +20,11 @@
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/robot_trajectory.h"
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/energy_envelope.h"
 #include "retarget/stages/refine_solver.h"
+#include "retarget/support_polygon.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -210,7 +213,7 @@ TEST_P(LossJacobianTest, ResidualsDependOnlyOnTheirBlocks) {
 INSTANTIATE_TEST_SUITE_P(Builtins, LossJacobianTest,
                          ::testing::Values("keypoints", "energy_envelope", "joint_limits",
                                            "joint_velocity", "foot_contact", "skating",
-                                           "smoothness", "self_collision"));
+                                           "smoothness", "self_collision", "zmp"));
 
 // foot_contact weighs each frame's sole heights by the targets' ramped contact weight: the
 // residual of sole point p at frame t is √(weight · w(t, side)) · z, z from the robot's FK (not
@@ -359,12 +362,12 @@ TEST(EnergyEnvelope, RootShakeIsNoMotionEnergy) {
 }
 
 // self_collision's residuals are the hinge margin − d of the collision model's own pair
-// distances (filters::CollisionModel::PairDistances, an independent computation).
+// distances (retarget::CollisionModel::PairDistances, an independent computation).
 TEST(SelfCollision, ResidualsAreTheHingeOfTheModelsPairDistances) {
   BuiltLoss b("self_collision");
   ASSERT_NE(b.loss, nullptr);
-  const filters::CollisionModel collision =
-      filters::CollisionModel::Load(b.f.robot.collision_path, b.f.robot.model);
+  const retarget::CollisionModel collision =
+      retarget::CollisionModel::Load(b.f.robot.collision_path, b.f.robot.model);
   RobotData<double> data(b.f.robot.model);
   const int n = 3 + b.f.robot.model.num_q();
   // Expected Σ r² per frame over the pairs closer than the margin (0.01 m, weight 2.5).
@@ -399,8 +402,8 @@ TEST(SelfCollision, HandOnTheThighEndsBesideIt) {
   Fixture f;
   const RobotModel& model = f.robot.model;
   const int nq = model.num_q(), n = 3 + nq;
-  const filters::CollisionModel collision =
-      filters::CollisionModel::Load(f.robot.collision_path, model);
+  const retarget::CollisionModel collision =
+      retarget::CollisionModel::Load(f.robot.collision_path, model);
   int hand = -1;
   for (int c = 0; c < collision.num_capsules(); ++c) {
     if (collision.capsule(c).link == "left_rubber_hand") hand = c;
@@ -513,6 +516,178 @@ TEST(SelfCollision, HandOnTheThighEndsBesideIt) {
   EXPECT_LT(((data.X_WB[kp.body] * kp.p_BP) - f.targets.position(0, wrist)).norm(), 0.08);
 }
 
+// The robot stands on both feet (zero pose, soles on the floor) and its whole body sways along
+// x, x(t) = A sin(ω t): every body translates with the root, so the CoM's acceleration is the
+// root's and the point-mass ZMP is, by hand, p_x = c_x − c_z a_x / g with a_x the root's second
+// difference, p_y = c_y. The support polygon translates with the feet: its front edge is the
+// line x = (the toes' x), its back edge x = (the heels' x).
+struct SwayingStance {
+  Fixture f;
+  double c_z = 0.0, c_y = 0.0;             // CoM height and y (constant)
+  std::vector<double> c_x, toe_x, heel_x;  // per frame
+  static constexpr double kAmplitude = 0.03, kHz = 2.5;
+
+  SwayingStance() {
+    const RobotModel& model = f.robot.model;
+    const int nq = model.num_q(), n = 3 + nq;
+    RobotData<double> data(model);
+    const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nq);
+    ForwardKinematics(model, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), q0, &data);
+    double z_min = 1e9;
+    for (const FootDescription& foot : f.robot.feet) {
+      for (int pt : foot.contact_points) z_min = std::min(z_min, data.p_WP[pt].z());
+    }
+    f.R.assign(static_cast<size_t>(f.T), Eigen::Matrix3d::Identity());
+    f.contacts = Eigen::MatrixXd::Ones(f.T, 2);
+    for (int t = 0; t < f.T; ++t) {
+      const double x = kAmplitude * std::sin(2 * M_PI * kHz * t / 30.0);
+      double* xt = &f.x[static_cast<size_t>(t * n)];
+      xt[0] = x;
+      xt[1] = 0.0;
+      xt[2] = -z_min;
+      for (int j = 0; j < nq; ++j) xt[3 + j] = 0.0;
+      ForwardKinematics(model, Eigen::Vector3d(x, 0, -z_min), Eigen::Matrix3d::Identity(), q0,
+                        &data);
+      const Eigen::Vector3d c = CenterOfMass(model, data);
+      c_x.push_back(c.x());
+      c_y = c.y();
+      c_z = c.z();
+      double toe = -1e9, heel = 1e9;
+      for (const FootDescription& foot : f.robot.feet) {
+        for (int pt : foot.contact_points) {
+          toe = std::max(toe, data.p_WP[pt].x());
+          heel = std::min(heel, data.p_WP[pt].x());
+        }
+      }
+      toe_x.push_back(toe);
+      heel_x.push_back(heel);
+    }
+  }
+  // The hand-derived ZMP x of frame t (0 < t < T − 1).
+  double ZmpX(int t) const {
+    const size_t u = static_cast<size_t>(t);
+    const double a_x = 900.0 * (c_x[u + 1] - 2 * c_x[u] + c_x[u - 1]);
+    return c_x[u] - c_z * a_x / kStandardGravity;
+  }
+};
+
+TEST(ZmpLoss, ASwayingStanceHasTheHandDerivedResidual) {
+  SwayingStance s;
+  LossRegistry registry;
+  RegisterBuiltinLosses(&registry);
+  const LossInfo* info = registry.Find("zmp");
+  ASSERT_NE(info, nullptr);
+  std::unique_ptr<Loss> loss = info->create(curation::DefaultParams(info->params));
+  loss->Bind(s.f.robot, s.f.map);
+  ceres::Problem problem;
+  std::vector<ceres::ResidualBlockId> added;
+  LossContext ctx = s.f.Context(&problem, &added);
+  const double weight = 2.5, margin = 0.01;
+  loss->AddResiduals(ctx, weight);
+  ASSERT_EQ(added.size(), static_cast<size_t>(s.f.T - 2)) << "one block per interior frame";
+  int active = 0;
+  for (size_t k = 0; k < added.size(); ++k) {
+    const int t = static_cast<int>(k) + 1;
+    const double p_x = s.ZmpX(t);
+    // The most violated edge is the front or the back one (the ZMP stays at y = c_y, well
+    // inside the side edges).
+    const double worst =
+        std::max(p_x - s.toe_x[static_cast<size_t>(t)], s.heel_x[static_cast<size_t>(t)] - p_x);
+    const double expected = std::sqrt(weight) * std::max(0.0, worst + margin);
+    double r = 0.0;
+    problem.EvaluateResidualBlock(added[k], false, nullptr, &r, nullptr);
+    EXPECT_NEAR(r, expected, 1e-9) << "frame " << t << ", ZMP x " << p_x;
+    if (expected > 0.0) ++active;
+  }
+  // A 3 cm sway at 2.5 Hz puts the ZMP ~0.5 m off the CoM: most frames are outside the feet.
+  EXPECT_GE(active, 4);
+  int checked = 0;
+  EXPECT_LT(WorstJacobianError(&problem, added, &checked), 1e-4);
+}
+
+// The refinement with the zmp loss: the keypoints pull the robot into the sway, the zmp loss
+// pulls its ZMP back over the feet (with the smoothness loss, as every job runs it: alone, the
+// window's ends let the optimiser bounce the CoM vertically instead). Judged by the balance
+// check's own ZMP (filters/balance.h, with the angular-momentum rate the loss leaves out), an
+// independent computation.
+TEST(ZmpLoss, RefinementPullsTheZmpBackOverTheFeet) {
+  SwayingStance s;
+  Fixture& f = s.f;
+  const RobotModel& model = f.robot.model;
+  const int nq = model.num_q(), n = 3 + nq, K = f.map.num_keypoints();
+  RobotData<double> data(model);
+  for (int t = 0; t < f.T; ++t) {
+    const double* xt = &f.x[static_cast<size_t>(t * n)];
+    ForwardKinematics(model, Eigen::Map<const Eigen::Vector3d>(xt), Eigen::Matrix3d::Identity(),
+                      Eigen::Map<const Eigen::VectorXd>(xt + 3, nq), &data);
+    for (int k = 0; k < K; ++k) {
+      const Keypoint& kp = f.map.keypoint(k);
+      f.targets.mutable_position(t, k) = data.X_WB[kp.body] * kp.p_BP;
+      f.targets.mutable_rotation(t, k) = FramePose(model, data, kp.rotation_frame).R;
+    }
+  }
+  const std::vector<double> x_sway = f.x;
+  // Max over the interior frames of how far the full ZMP lies outside the two soles' hull.
+  const auto zmp_outside = [&] {
+    RobotTrajectory traj;
+    traj.fps = 30.0;
+    traj.p_WR.resize(f.T, 3);
+    traj.q.resize(f.T, nq);
+    for (int t = 0; t < f.T; ++t) {
+      const double* xt = &f.x[static_cast<size_t>(t * n)];
+      traj.p_WR.row(t) = Eigen::Map<const Eigen::RowVector3d>(xt);
+      traj.q.row(t) = Eigen::Map<const Eigen::RowVectorXd>(xt + 3, nq);
+      traj.R_WR.push_back(Eigen::Quaterniond::Identity());
+    }
+    const filters::CentroidalMotion cm = filters::ComputeCentroidalMotion(model, traj);
+    double worst = -1e9;
+    for (int t = 1; t + 1 < f.T; ++t) {
+      const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
+      const Eigen::VectorXd q = traj.q.row(t).transpose();
+      ForwardKinematics(model, p_WR, Eigen::Matrix3d::Identity(), q, &data);
+      std::vector<Eigen::Vector2d> soles;
+      for (const FootDescription& foot : f.robot.feet) {
+        for (int pt : foot.contact_points) soles.push_back(data.p_WP[pt].head<2>());
+      }
+      worst = std::max(
+          worst, SignedDistanceToConvexPolygon(ConvexHull(soles), filters::ZeroMomentPoint(cm, t)));
+    }
+    return worst;
+  };
+  const double before = zmp_outside();
+  LossRegistry registry;
+  RegisterBuiltinLosses(&registry);
+  std::vector<std::pair<std::unique_ptr<Loss>, double>> losses;
+  for (const auto& [name, weight] : std::vector<std::pair<std::string, double>>{
+           {"keypoints", 1.0}, {"smoothness", 1e-4}, {"zmp", 1000.0}}) {
+    const LossInfo* info = registry.Find(name);
+    losses.emplace_back(info->create(curation::DefaultParams(info->params)), weight);
+    losses.back().first->Bind(f.robot, f.map);
+  }
+  for (int outer = 0; outer < 4; ++outer) {
+    ceres::Problem problem;
+    std::vector<ceres::ResidualBlockId> added;
+    LossContext ctx = f.Context(&problem, &added);
+    ctx.outer_iteration = outer;
+    for (auto& [loss, weight] : losses) loss->AddResiduals(ctx, weight);
+    ceres::Solver::Options o;
+    o.max_num_iterations = 30;
+    o.linear_solver_type = ceres::DENSE_QR;
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, &problem, &summary);
+  }
+  const double after = zmp_outside();
+  std::printf("ZMP outside the feet: %.3f m swaying, %.3f m refined with zmp\n", before, after);
+  EXPECT_GT(before, 0.2);
+  EXPECT_LT(after, 0.01) << "the ZMP should be back over the feet";
+  // Not by standing still somewhere else: the robot still follows the sway's mean place.
+  double mean_shift = 0.0;
+  for (int t = 0; t < f.T; ++t) {
+    mean_shift += f.x[static_cast<size_t>(t * n)] - x_sway[static_cast<size_t>(t * n)];
+  }
+  EXPECT_LT(std::abs(mean_shift / f.T), 0.02);
+}
+
 TEST(LossRegistry, RejectsDuplicatesAndListsSorted) {
   LossRegistry registry;
   RegisterBuiltinLosses(&registry);
@@ -520,7 +695,7 @@ TEST(LossRegistry, RejectsDuplicatesAndListsSorted) {
   EXPECT_EQ(registry.Find("nope"), nullptr);
   const auto names = registry.Names();
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
-  EXPECT_EQ(names.size(), 8u);
+  EXPECT_EQ(names.size(), 9u);
 }
 
 TEST(RefineWindows, CoverEveryFrameWithTheOverlap) {

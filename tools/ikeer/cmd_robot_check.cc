@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "filters/collision_model.h"
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/human_scaling.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/metrics/metric_point_sets.h"
@@ -177,8 +177,8 @@ void CheckMassAndFeet(const retarget::RobotDescription& robot, Report* r) {
 void CheckCollisions(const retarget::RobotDescription& robot, const Eigen::VectorXd& q,
                      const std::string& pose, bool error, Report* r) {
   if (robot.collision_path.empty()) return;
-  const filters::CollisionModel collision =
-      filters::CollisionModel::Load(robot.collision_path, robot.model);
+  const retarget::CollisionModel collision =
+      retarget::CollisionModel::Load(robot.collision_path, robot.model);
   const retarget::RobotData<double> data = Fk(robot.model, q);
   const std::vector<double> d = collision.PairDistances(data);
   int overlapping = 0;
@@ -197,7 +197,7 @@ void CheckCollisions(const retarget::RobotDescription& robot, const Eigen::Vecto
     }
   }
   if (overlapping == 0) {
-    const filters::SelfContact c = collision.Deepest(data);
+    const retarget::SelfContact c = collision.Deepest(data);
     r->Info(pose + " pose: no capsule overlap (" + std::to_string(collision.num_capsules()) +
             " capsules, " + std::to_string(collision.pairs().size()) + " pairs" +
             (c.capsule_a >= 0 ? ", closest " + collision.capsule(c.capsule_a).link + " / " +

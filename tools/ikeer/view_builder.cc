@@ -15,8 +15,8 @@
 #include "curation/job_config.h"
 #include "curation/open_job.h"
 #include "curation/stages/builtin_stages.h"
-#include "filters/collision_model.h"
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
@@ -212,10 +212,10 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
   curation::view::ViewRun view;
   view.title = inputs.run.value("job_name", dir.filename().string());
   view.note = job->note;
-  std::unique_ptr<filters::CollisionModel> collision;
+  std::unique_ptr<retarget::CollisionModel> collision;
   if (!robot.collision_path.empty()) {
-    collision = std::make_unique<filters::CollisionModel>(
-        filters::CollisionModel::Load(robot.collision_path, model));
+    collision = std::make_unique<retarget::CollisionModel>(
+        retarget::CollisionModel::Load(robot.collision_path, model));
   }
   if (!options.meshes.empty()) {
     try {
@@ -227,7 +227,7 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
     Check(collision != nullptr, robot.yaml_path.string() +
                                     ": the robot has no collision capsules to draw; pass --meshes");
     std::vector<curation::view::BodyCapsule> capsules;
-    for (const filters::CollisionCapsule& c : collision->capsules()) {
+    for (const retarget::CollisionCapsule& c : collision->capsules()) {
       capsules.push_back({c.body, c.p_BA, c.p_BB, c.radius});
     }
     view.robot =
@@ -268,7 +268,7 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
     curation::view::FrameHook hook;
     if (collision) {
       hook = [&](int, const retarget::RobotData<double>& data) {
-        const filters::SelfContact c = collision->Deepest(data);
+        const retarget::SelfContact c = collision->Deepest(data);
         depth.push_back(static_cast<float>(c.depth_m));
         pair.push_back(c.capsule_a < 0 ? ""
                                        : collision->capsule(c.capsule_a).link + " × " +

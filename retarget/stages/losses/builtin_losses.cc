@@ -11,6 +11,7 @@ void RegisterBuiltinLosses(LossRegistry* registry) {
   registry->Register(SkatingLossInfo());
   registry->Register(SmoothnessLossInfo());
   registry->Register(SelfCollisionLossInfo());
+  registry->Register(ZmpLossInfo());
 }
 
 }  // namespace ikeer::retarget

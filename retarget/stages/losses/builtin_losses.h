@@ -24,6 +24,7 @@ LossInfo FootContactLossInfo();
 LossInfo SkatingLossInfo();
 LossInfo SmoothnessLossInfo();
 LossInfo SelfCollisionLossInfo();
+LossInfo ZmpLossInfo();
 
 // Registers every loss above. Throws Error if one of the names is already taken.
 void RegisterBuiltinLosses(LossRegistry* registry);

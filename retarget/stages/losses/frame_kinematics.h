@@ -39,6 +39,13 @@ class FrameKinematics {
     BodyPointJacobian(*model_, data_, p.body, Position(p), J_);
     return J_;
   }
+  // The whole-body centre of mass and d p_WCm / d x, valid after Update() (the matrix is reused
+  // by the next Jacobian call).
+  Eigen::Vector3d CenterOfMassPosition() const { return CenterOfMass(*model_, data_); }
+  const Eigen::MatrixXd& CenterOfMassJacobian() {
+    retarget::CenterOfMassJacobian(*model_, data_, J_);
+    return J_;
+  }
 
  private:
   const RobotModel* model_;

@@ -1,5 +1,5 @@
 // Loss `self_collision`: the robot's links keep apart. On the capsules of the robot's collision
-// file (filters/collision_model.h: the pairs it checks, i.e. the pairs that can touch), per
+// file (retarget/collision_model.h: the pairs it checks, i.e. the pairs that can touch), per
 // frame and close pair (a, b) of signed distance d (surface gap, < 0 when they interpenetrate)
 //   r = max(0, margin_m − d)        (m),
 // a hinge on the penetration depth plus a margin: zero once the surfaces are margin_m apart, so
@@ -17,16 +17,13 @@
 #include <utility>
 #include <vector>
 
-#include "filters/collision_model.h"
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/frame_kinematics.h"
 
 namespace ikeer::retarget {
 namespace {
-
-using filters::CollisionCapsule;
-using filters::CollisionModel;
 
 // World endpoints of capsule c after FK.
 struct WorldCapsule {
@@ -37,31 +34,9 @@ WorldCapsule ToWorld(const Pose<double>& X_WB, const CollisionCapsule& c) {
   return {TransformPoint(X_WB, c.p_BA), TransformPoint(X_WB, c.p_BB)};
 }
 
-// The closest points of two capsules, their signed distance and the unit normal from b to a.
-struct PairGeometry {
-  Eigen::Vector3d c_a, c_b, n;
-  double d = 0.0;
-};
-
-PairGeometry Geometry(const WorldCapsule& a, double radius_a, const WorldCapsule& b,
-                      double radius_b) {
-  const filters::SegmentClosestPoints cp =
-      filters::ClosestPointsOnSegments(a.p_WA, a.p_WB, b.p_WA, b.p_WB);
-  PairGeometry g;
-  g.c_a = cp.c_p;
-  g.c_b = cp.c_q;
-  g.d = cp.distance - radius_a - radius_b;
-  if (cp.distance > 1e-9) {
-    g.n = (cp.c_p - cp.c_q) / cp.distance;
-  } else {
-    // The segments cross: any direction separates them as well as another; take the one normal
-    // to both (or to the first when they are parallel) so the gradient still pushes apart.
-    const Eigen::Vector3d u = a.p_WB - a.p_WA, v = b.p_WB - b.p_WA;
-    Eigen::Vector3d n = u.cross(v);
-    if (n.norm() < 1e-12) n = u.unitOrthogonal();
-    g.n = n.normalized();
-  }
-  return g;
+CapsulePairGeometry Geometry(const WorldCapsule& a, double radius_a, const WorldCapsule& b,
+                             double radius_b) {
+  return CapsulePair(a.p_WA, a.p_WB, radius_a, b.p_WA, b.p_WB, radius_b);
 }
 
 class PairPenetrationCost final : public ceres::CostFunction {
@@ -88,7 +63,7 @@ class PairPenetrationCost final : public ceres::CostFunction {
     for (size_t k = 0; k < pairs_.size(); ++k) {
       const CollisionCapsule& a = collision_.capsule(pairs_[k].first);
       const CollisionCapsule& b = collision_.capsule(pairs_[k].second);
-      const PairGeometry g =
+      const CapsulePairGeometry g =
           Geometry(ToWorld(fk_.X_WB(a.body), a), a.radius, ToWorld(fk_.X_WB(b.body), b), b.radius);
       const double penetration = margin_ - g.d;
       residuals[k] = penetration > 0.0 ? s_ * penetration : 0.0;

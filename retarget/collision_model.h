@@ -1,11 +1,12 @@
 // Self-collision geometry of a robot: capsules (a segment swept by a sphere) fixed to its links,
 // and the capsule pairs that are checked against each other, read from the robot's
 // `collision` file (robot.yaml key; the G1's is configs/robots/unitree_g1_29dof/collision.yaml).
-// The robot_attributes filter measures how deep the robot's links penetrate each other with it.
+// ik_init and the refinement keep the links apart with it; the robot_attributes filter measures
+// how deep they still penetrate each other.
 //
 //   const CollisionModel collision = CollisionModel::Load(robot.collision_path, robot.model);
-//   retarget::RobotData<double> data(robot.model);
-//   retarget::ForwardKinematics(robot.model, p_WR, R_WR, q, &data);
+//   RobotData<double> data(robot.model);
+//   ForwardKinematics(robot.model, p_WR, R_WR, q, &data);
 //   const SelfContact c = collision.Deepest(data);   // c.depth_m > 0: links interpenetrate
 //   collision.capsule(c.capsule_a).link;              // which links
 //
@@ -33,7 +34,7 @@
 #include "retarget/robot_kinematics.h"
 #include "retarget/robot_model.h"
 
-namespace ikeer::filters {
+namespace ikeer::retarget {
 
 // Closest points of the segments [p0, p1] and [q0, q1]: c_p = p0 + s (p1 − p0),
 // c_q = q0 + t (q1 − q0), s, t in [0, 1]. Degenerate segments (points) are allowed; for parallel
@@ -53,6 +54,23 @@ SegmentClosestPoints ClosestPointsOnSegments(const Eigen::Vector3d& p0, const Ei
 // line of the segments' closest points) when negative.
 double CapsuleSignedDistance(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, double radius_a,
                              const Eigen::Vector3d& b0, const Eigen::Vector3d& b1, double radius_b);
+
+// What a gradient of that distance needs: the closest points c_a, c_b of the two segments, the
+// signed distance d and the unit normal n from b to a. d is a minimum over the segment
+// parameters, so (envelope theorem) a motion of the two bodies changes it by
+//   δd = nᵀ (δc_a − δc_b),   c_a, c_b held fixed to their bodies,
+// which is how the IK's and the refinement's collision terms get their Jacobians. When the
+// segments cross (d = −r_a − r_b) any direction separates them as well as another: n is then
+// normal to both (or to the first when they are parallel), so the gradient still pushes apart.
+struct CapsulePairGeometry {
+  Eigen::Vector3d c_a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d c_b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();
+  double d = 0.0;  // m; < 0: they interpenetrate
+};
+CapsulePairGeometry CapsulePair(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                                double radius_a, const Eigen::Vector3d& b0,
+                                const Eigen::Vector3d& b1, double radius_b);
 
 // One capsule, resolved on the robot model: endpoints in the frame of the body carrying it.
 struct CollisionCapsule {
@@ -74,7 +92,7 @@ struct SelfContact {
 class CollisionModel {
  public:
   // Reads `path` and resolves its links on `model`. Throws Error naming the file and the key.
-  static CollisionModel Load(const std::filesystem::path& path, const retarget::RobotModel& model);
+  static CollisionModel Load(const std::filesystem::path& path, const RobotModel& model);
 
   const std::filesystem::path& path() const { return path_; }
   int num_capsules() const { return static_cast<int>(capsules_.size()); }
@@ -86,9 +104,9 @@ class CollisionModel {
   const std::vector<std::pair<std::string, std::string>>& ignored_links() const { return ignored_; }
 
   // Signed distance of each checked pair (pairs() order) at the pose of a finished FK pass.
-  std::vector<double> PairDistances(const retarget::RobotData<double>& data) const;
+  std::vector<double> PairDistances(const RobotData<double>& data) const;
   // The pair with the smallest signed distance at that pose.
-  SelfContact Deepest(const retarget::RobotData<double>& data) const;
+  SelfContact Deepest(const RobotData<double>& data) const;
 
  private:
   std::filesystem::path path_;
@@ -97,4 +115,4 @@ class CollisionModel {
   std::vector<std::pair<std::string, std::string>> ignored_;
 };
 
-}  // namespace ikeer::filters
+}  // namespace ikeer::retarget

@@ -1,8 +1,8 @@
-// The self-collision capsules (filters/collision_model.h) and the G1's collision.yaml.
+// The self-collision capsules (retarget/collision_model.h) and the G1's collision.yaml.
 // Oracles: a brute-force sampled segment distance, hand-derived sphere distances, the G1's own
 // FK in the zero pose (collision-free) and in a pose that swings the left forearm through the
 // chest, and the loader's errors for broken files.
-#include "filters/collision_model.h"
+#include "retarget/collision_model.h"
 
 #include <gtest/gtest.h>
 
@@ -21,16 +21,16 @@
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
 
-namespace ikeer::filters {
+namespace ikeer::retarget {
 namespace {
 
 using ikeer::testing::ScratchDir;
 using ikeer::testing::SourceDir;
 using ikeer::testing::WriteTextFile;
 
-const retarget::RobotDescription& G1() {
-  static const retarget::RobotDescription g1 =
-      retarget::LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml");
+const RobotDescription& G1() {
+  static const RobotDescription g1 =
+      LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml");
   return g1;
 }
 
@@ -165,16 +165,15 @@ TEST(CollisionModelTest, G1FileLoadsEveryLinkItNames) {
 }
 
 // FK of the G1 at `q` (root at the origin, upright).
-retarget::RobotData<double> Fk(const Eigen::VectorXd& q) {
-  retarget::RobotData<double> data(G1().model);
-  retarget::ForwardKinematics(G1().model, Eigen::Vector3d(0, 0, 0.79), Eigen::Matrix3d::Identity(),
-                              q, &data);
+RobotData<double> Fk(const Eigen::VectorXd& q) {
+  RobotData<double> data(G1().model);
+  ForwardKinematics(G1().model, Eigen::Vector3d(0, 0, 0.79), Eigen::Matrix3d::Identity(), q, &data);
   return data;
 }
 
 TEST(CollisionModelTest, G1ZeroPoseIsCollisionFree) {
   const CollisionModel& m = G1Collision();
-  const retarget::RobotData<double> data = Fk(Eigen::VectorXd::Zero(G1().model.num_q()));
+  const RobotData<double> data = Fk(Eigen::VectorXd::Zero(G1().model.num_q()));
   const std::vector<double> d = m.PairDistances(data);
   ASSERT_EQ(d.size(), m.pairs().size());
   double closest = std::numeric_limits<double>::infinity();
@@ -190,9 +189,9 @@ TEST(CollisionModelTest, G1ZeroPoseIsCollisionFree) {
               m.capsule(c.capsule_a).link.c_str(), m.capsule(c.capsule_b).link.c_str());
   // Independent check of one pair in world coordinates: the two knees' capsules, recomputed
   // from the link frames by FK and the file's figures (segment (0,0,0)-(0,0,-0.3), r 0.039).
-  const retarget::RobotModel& model = G1().model;
+  const RobotModel& model = G1().model;
   const auto knee = [&](const char* link) {
-    const retarget::Pose<double> X = retarget::FramePose(model, data, model.FrameIndex(link));
+    const Pose<double> X = retarget::FramePose(model, data, model.FrameIndex(link));
     return std::make_pair(X.p, X * Eigen::Vector3d(0, 0, -0.3));
   };
   const auto [l0, l1] = knee("left_knee_link");
@@ -211,7 +210,7 @@ TEST(CollisionModelTest, LeftHandDrivenIntoTheChestCollides) {
   // (yaw −1.5) and the elbow flexed to 150 deg (−1.0): the forearm points at the sternum and
   // the hand ends inside the chest (found by a grid search for the hand centre nearest the
   // torso's axis; every angle is within the URDF limits).
-  const retarget::RobotModel& model = G1().model;
+  const RobotModel& model = G1().model;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_q());
   q(model.JointIndex("left_shoulder_pitch_joint")) = 0.3;
   q(model.JointIndex("left_shoulder_roll_joint")) = 0.8;
@@ -221,7 +220,7 @@ TEST(CollisionModelTest, LeftHandDrivenIntoTheChestCollides) {
     ASSERT_GE(q(j), model.joint(j).lower);
     ASSERT_LE(q(j), model.joint(j).upper);
   }
-  const retarget::RobotData<double> data = Fk(q);
+  const RobotData<double> data = Fk(q);
   const CollisionModel& m = G1Collision();
   const SelfContact c = m.Deepest(data);
   ASSERT_GE(c.capsule_a, 0);
@@ -244,8 +243,7 @@ TEST(CollisionModelTest, LeftHandDrivenIntoTheChestCollides) {
   // Oracle without the capsules' pairing code: the hand centre point (robot.yaml) lies inside
   // the torso capsule, by a point-to-segment distance computed here.
   const Eigen::Vector3d hand = data.p_WP[model.PointIndex("left_hand_center")];
-  const retarget::Pose<double> X_WT =
-      retarget::FramePose(model, data, model.FrameIndex("torso_link"));
+  const Pose<double> X_WT = retarget::FramePose(model, data, model.FrameIndex("torso_link"));
   const Eigen::Vector3d t0 = X_WT * Eigen::Vector3d(0.001, 0, 0.115);
   const Eigen::Vector3d t1 = X_WT * Eigen::Vector3d(0.001, 0, 0.187);
   const double along = std::clamp((hand - t0).dot(t1 - t0) / (t1 - t0).squaredNorm(), 0.0, 1.0);
@@ -328,19 +326,18 @@ TEST(CollisionModelTest, RobotYamlCollisionKey) {
   ASSERT_NE(yaml.find(key), std::string::npos);
   // Relative: beside the robot.yaml that names it (a missing file is the filter's to report).
   WriteTextFile(dir / "robot.yaml", yaml);
-  EXPECT_EQ(retarget::LoadRobotDescription(dir / "robot.yaml").collision_path,
-            dir / "collision.yaml");
+  EXPECT_EQ(LoadRobotDescription(dir / "robot.yaml").collision_path, dir / "collision.yaml");
   // Absent.
   std::string without = yaml;
   without.replace(without.find(key), key.size(), "");
   WriteTextFile(dir / "robot.yaml", without);
-  EXPECT_TRUE(retarget::LoadRobotDescription(dir / "robot.yaml").collision_path.empty());
+  EXPECT_TRUE(LoadRobotDescription(dir / "robot.yaml").collision_path.empty());
   // Not a file name.
   std::string bad = yaml;
   bad.replace(bad.find(key), key.size(), "collision: [a, b]");
   WriteTextFile(dir / "robot.yaml", bad);
   try {
-    retarget::LoadRobotDescription(dir / "robot.yaml");
+    LoadRobotDescription(dir / "robot.yaml");
     ADD_FAILURE() << "no Error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("collision"), std::string::npos) << e.what();
@@ -350,4 +347,4 @@ TEST(CollisionModelTest, RobotYamlCollisionKey) {
 }
 
 }  // namespace
-}  // namespace ikeer::filters
+}  // namespace ikeer::retarget

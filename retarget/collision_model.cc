@@ -1,6 +1,8 @@
-#include "filters/collision_model.h"
+#include "retarget/collision_model.h"
 
 #include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +14,7 @@
 #include "retarget/pose.h"
 #include "retarget/yaml_file_reader.h"
 
-namespace ikeer::filters {
+namespace ikeer::retarget {
 
 SegmentClosestPoints ClosestPointsOnSegments(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                                              const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
@@ -64,10 +66,29 @@ double CapsuleSignedDistance(const Eigen::Vector3d& a0, const Eigen::Vector3d& a
   return ClosestPointsOnSegments(a0, a1, b0, b1).distance - radius_a - radius_b;
 }
 
+CapsulePairGeometry CapsulePair(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                                double radius_a, const Eigen::Vector3d& b0,
+                                const Eigen::Vector3d& b1, double radius_b) {
+  const SegmentClosestPoints cp = ClosestPointsOnSegments(a0, a1, b0, b1);
+  CapsulePairGeometry g;
+  g.c_a = cp.c_p;
+  g.c_b = cp.c_q;
+  g.d = cp.distance - radius_a - radius_b;
+  if (cp.distance > 1e-9) {
+    g.n = (cp.c_p - cp.c_q) / cp.distance;
+  } else {
+    Eigen::Vector3d n = (a1 - a0).cross(b1 - b0);
+    if (n.norm() < 1e-12)
+      n = (a1 - a0).norm() > 1e-12 ? (a1 - a0).unitOrthogonal() : Eigen::Vector3d::UnitX();
+    g.n = n.normalized();
+  }
+  return g;
+}
+
 namespace {
 
 // Every failure reads "collision model <file>: <key>: <problem>".
-class YamlReader : public retarget::YamlFileReader {
+class YamlReader : public YamlFileReader {
  public:
   explicit YamlReader(std::filesystem::path path)
       : YamlFileReader(std::move(path), "collision model") {}
@@ -80,8 +101,7 @@ std::pair<std::string, std::string> Sorted(std::string a, std::string b) {
 
 }  // namespace
 
-CollisionModel CollisionModel::Load(const std::filesystem::path& path,
-                                    const retarget::RobotModel& model) {
+CollisionModel CollisionModel::Load(const std::filesystem::path& path, const RobotModel& model) {
   const YamlReader reader(path);
   const YAML::Node root = reader.Load();
   if (!root.IsMap()) reader.Fail("(top level)", "must be a mapping");
@@ -104,7 +124,7 @@ CollisionModel CollisionModel::Load(const std::filesystem::path& path,
       reader.Fail(key, "must be a non-empty list of {a, b, radius}");
     }
     const int frame = model.FrameIndex(link);
-    const retarget::RobotModel::Frame& f = model.frame(frame);
+    const RobotModel::Frame& f = model.frame(frame);
     for (size_t i = 0; i < entry.second.size(); ++i) {
       const YAML::Node c = entry.second[i];
       const std::string ckey = key + "[" + std::to_string(i) + "]";
@@ -121,8 +141,8 @@ CollisionModel CollisionModel::Load(const std::filesystem::path& path,
       capsule.link = link;
       capsule.frame = frame;
       capsule.body = f.body;
-      capsule.p_BA = retarget::TransformPoint(f.X_BF, p_LA);
-      capsule.p_BB = retarget::TransformPoint(f.X_BF, p_LB);
+      capsule.p_BA = TransformPoint(f.X_BF, p_LA);
+      capsule.p_BB = TransformPoint(f.X_BF, p_LB);
       capsule.radius = radius;
       m.capsules_.push_back(capsule);
     }
@@ -163,7 +183,7 @@ CollisionModel CollisionModel::Load(const std::filesystem::path& path,
   return m;
 }
 
-std::vector<double> CollisionModel::PairDistances(const retarget::RobotData<double>& data) const {
+std::vector<double> CollisionModel::PairDistances(const RobotData<double>& data) const {
   if (!capsules_.empty()) {
     int max_body = 0;
     for (const CollisionCapsule& c : capsules_) max_body = std::max(max_body, c.body);
@@ -175,9 +195,9 @@ std::vector<double> CollisionModel::PairDistances(const retarget::RobotData<doub
   }
   std::vector<Eigen::Vector3d> p_WA(capsules_.size()), p_WB(capsules_.size());
   for (size_t i = 0; i < capsules_.size(); ++i) {
-    const retarget::Pose<double>& X_WBody = data.X_WB[static_cast<size_t>(capsules_[i].body)];
-    p_WA[i] = retarget::TransformPoint(X_WBody, capsules_[i].p_BA);
-    p_WB[i] = retarget::TransformPoint(X_WBody, capsules_[i].p_BB);
+    const Pose<double>& X_WBody = data.X_WB[static_cast<size_t>(capsules_[i].body)];
+    p_WA[i] = TransformPoint(X_WBody, capsules_[i].p_BA);
+    p_WB[i] = TransformPoint(X_WBody, capsules_[i].p_BB);
   }
   std::vector<double> out;
   out.reserve(pairs_.size());
@@ -188,7 +208,7 @@ std::vector<double> CollisionModel::PairDistances(const retarget::RobotData<doub
   return out;
 }
 
-SelfContact CollisionModel::Deepest(const retarget::RobotData<double>& data) const {
+SelfContact CollisionModel::Deepest(const RobotData<double>& data) const {
   const std::vector<double> d = PairDistances(data);
   SelfContact out;
   if (d.empty()) {
@@ -202,4 +222,4 @@ SelfContact CollisionModel::Deepest(const retarget::RobotData<double>& data) con
   return out;
 }
 
-}  // namespace ikeer::filters
+}  // namespace ikeer::retarget
