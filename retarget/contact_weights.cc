@@ -6,15 +6,12 @@
 #include <string>
 
 #include "io/error.h"
+#include "retarget/half_width.h"
 
 namespace ikeer::retarget {
 
 int ContactRampHalfWidth(double ramp_s, double fps) {
-  if (!(ramp_s >= 0.0) || !(fps > 0.0)) {
-    throw Error("contact ramp: ramp " + std::to_string(ramp_s) + " s at " + std::to_string(fps) +
-                " fps (need ramp >= 0 and fps > 0)");
-  }
-  return static_cast<int>(std::lround(ramp_s * fps / 2.0));
+  return HalfWidthFrames(ramp_s, fps, "contact ramp");
 }
 
 Eigen::MatrixXd RampContactWeights(const Eigen::MatrixXd& contacts, int half_width) {

@@ -6,15 +6,12 @@
 #include <string>
 
 #include "io/error.h"
+#include "retarget/half_width.h"
 
 namespace ikeer::retarget {
 
 int RootSmoothingHalfWidth(double seconds, double fps) {
-  if (!(seconds >= 0.0) || !(fps > 0.0)) {
-    throw Error("root smoothing: " + std::to_string(seconds) + " s at " + std::to_string(fps) +
-                " fps (need seconds >= 0 and fps > 0)");
-  }
-  return static_cast<int>(std::lround(seconds * fps / 2.0));
+  return HalfWidthFrames(seconds, fps, "root smoothing");
 }
 
 std::vector<Eigen::Matrix3d> SmoothRootOrientation(const HumanKeypoints& human, int joint,

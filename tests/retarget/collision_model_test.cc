@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
 #include "retarget/robot_description.h"
@@ -24,15 +25,11 @@
 namespace ikeer::retarget {
 namespace {
 
+using ikeer::testing::G1;
+
 using ikeer::testing::ScratchDir;
 using ikeer::testing::SourceDir;
 using ikeer::testing::WriteTextFile;
-
-const RobotDescription& G1() {
-  static const RobotDescription g1 =
-      LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml");
-  return g1;
-}
 
 const CollisionModel& G1Collision() {
   static const CollisionModel m = CollisionModel::Load(G1().collision_path, G1().model);

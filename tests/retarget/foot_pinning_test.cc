@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
 #include "retarget/foot_pinning.h"
@@ -18,19 +19,10 @@
 namespace ikeer::retarget {
 namespace {
 
+using ikeer::testing::G1;
+using ikeer::testing::G1Map;
+
 using ikeer::testing::SourceDir;
-
-const RobotDescription& G1() {
-  static const RobotDescription* g1 = new RobotDescription(
-      LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
-  return *g1;
-}
-
-const KeypointMap& G1Map() {
-  static const KeypointMap* map =
-      new KeypointMap(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", G1()));
-  return *map;
-}
 
 double Heading(const Eigen::Matrix3d& R, const Keypoint& kp) {
   const Eigen::Vector3d x = (R * kp.R_WF_calib.transpose()).col(0);

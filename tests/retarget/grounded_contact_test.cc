@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
 #include "retarget/contact_weights.h"
@@ -23,19 +24,10 @@
 namespace ikeer::retarget {
 namespace {
 
+using ikeer::testing::G1;
+using ikeer::testing::G1Map;
+
 using ikeer::testing::SourceDir;
-
-const RobotDescription& G1() {
-  static const RobotDescription* g1 = new RobotDescription(
-      LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
-  return *g1;
-}
-
-const KeypointMap& G1Map() {
-  static const KeypointMap* map =
-      new KeypointMap(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", G1()));
-  return *map;
-}
 
 // Random contacts with runs of 1..40 frames: the per-frame weight never steps by more than
 // 1 / (r + 1), lies in [0, 1], is 0 on every frame off contact (the ramp lies inside the

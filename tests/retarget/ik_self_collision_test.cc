@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
 #include "retarget/collision_model.h"
@@ -23,20 +24,11 @@
 namespace ikeer::retarget {
 namespace {
 
+using ikeer::testing::G1;
+using ikeer::testing::G1Map;
+
 using ikeer::testing::SourceDir;
 using ::testing::HasSubstr;
-
-const RobotDescription& G1() {
-  static const RobotDescription* g1 = new RobotDescription(
-      LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
-  return *g1;
-}
-
-const KeypointMap& Map() {
-  static const KeypointMap* map =
-      new KeypointMap(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", G1()));
-  return *map;
-}
 
 const CollisionModel& Capsules() {
   static const CollisionModel* c =
@@ -96,7 +88,7 @@ IkOptions WithCollision(double weight) {
 
 TEST(IkSelfCollisionTest, RowsAreTheHingeOfTheModelsPairDistances) {
   const double w = 1e4, m = WithCollision(1.0).self_collision_margin_m;
-  IkSolver solver(G1().model, IkTasksFromMap(Map(), "ik_init"), WithCollision(w), &Capsules());
+  IkSolver solver(G1().model, IkTasksFromMap(G1Map(), "ik_init"), WithCollision(w), &Capsules());
   ASSERT_TRUE(solver.has_collision());
   const int nt = solver.num_task_residuals(), nq = G1().model.num_q();
   ASSERT_EQ(solver.num_residuals(), nt + nq + kIkCollisionRows);
@@ -126,7 +118,7 @@ TEST(IkSelfCollisionTest, RowsAreTheHingeOfTheModelsPairDistances) {
 }
 
 TEST(IkSelfCollisionTest, AnalyticJacobianMatchesCentralDifferences) {
-  IkSolver solver(G1().model, IkTasksFromMap(Map(), "ik_init"), WithCollision(1e4), &Capsules());
+  IkSolver solver(G1().model, IkTasksFromMap(G1Map(), "ik_init"), WithCollision(1e4), &Capsules());
   const int nt = solver.num_task_residuals(), nq = G1().model.num_q();
   const int first = nt + nq;
   for (unsigned seed : {5u, 6u, 7u}) {
@@ -167,7 +159,7 @@ TEST(IkSelfCollisionTest, AnalyticJacobianMatchesCentralDifferences) {
 TEST(IkSelfCollisionTest, AHandTargetInsideTheHipEndsBesideIt) {
   const Eigen::Vector3d p_WR(0, 0, 0.8);
   const Eigen::VectorXd q_target = HandInHip(0.02, 0.04, 11);
-  const std::vector<IkTask> tasks = IkTasksFromMap(Map(), "ik_init");
+  const std::vector<IkTask> tasks = IkTasksFromMap(G1Map(), "ik_init");
   const Targets tg = TargetsFromFk(tasks, p_WR, q_target);
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const auto solve = [&](const IkOptions& options) {
@@ -189,13 +181,13 @@ TEST(IkSelfCollisionTest, AHandTargetInsideTheHipEndsBesideIt) {
 
 TEST(IkSelfCollisionTest, AWeightNeedsACollisionModel) {
   try {
-    IkSolver solver(G1().model, IkTasksFromMap(Map(), "ik_init"), WithCollision(1.0), nullptr);
+    IkSolver solver(G1().model, IkTasksFromMap(G1Map(), "ik_init"), WithCollision(1.0), nullptr);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("collision model"));
   }
   // Weight 0: no rows, whatever the model.
-  IkSolver off(G1().model, IkTasksFromMap(Map(), "ik_init"), IkOptions{}, &Capsules());
+  IkSolver off(G1().model, IkTasksFromMap(G1Map(), "ik_init"), IkOptions{}, &Capsules());
   EXPECT_FALSE(off.has_collision());
   EXPECT_EQ(off.num_residuals(), off.num_task_residuals() + G1().model.num_q());
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
 #include "retarget/ik_solver.h"
@@ -22,23 +23,14 @@
 namespace ikeer::retarget {
 namespace {
 
+using ikeer::testing::G1;
+using ikeer::testing::G1Map;
+
 using ikeer::testing::SourceDir;
 using ::testing::HasSubstr;
 
-const RobotDescription& G1() {
-  static const RobotDescription* g1 = new RobotDescription(
-      LoadRobotDescription(SourceDir() / "configs/robots/unitree_g1_29dof/robot.yaml"));
-  return *g1;
-}
-
-const KeypointMap& Map() {
-  static const KeypointMap* map =
-      new KeypointMap(KeypointMap::Load(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", G1()));
-  return *map;
-}
-
 // The shipped map's keypoints as IK tasks with its ik_init weights.
-std::vector<IkTask> MapTasks() { return IkTasksFromMap(Map(), "ik_init"); }
+std::vector<IkTask> MapTasks() { return IkTasksFromMap(G1Map(), "ik_init"); }
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng, double max_angle) {
   std::normal_distribution<double> n(0.0, 1.0);

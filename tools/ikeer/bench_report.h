@@ -27,10 +27,11 @@ inline constexpr double kPeakRssTargetMb = 1024.0;
 // Pipeline frames/s with the feasibility terms over the same pipeline without them (issue #13).
 inline constexpr double kFeasibilityCostTargetRatio = 0.7;
 
-// What "without the feasibility terms" means: the `--set` overrides that switch off the
-// refinement's self-collision loss and the foot_contact loss's swing clearance (the terms
-// issue #13 added to the objective), everything else as the job has it.
+// What "without the feasibility terms" means: the `--set` overrides that switch off ik_init's
+// self-collision rows, the refinement's self-collision loss and the foot_contact loss's swing
+// clearance (the terms issue #13 added to the objective), everything else as the job has it.
 inline const std::vector<std::string> kPlainOverrides = {
+    "stages.ik_init.params.self_collision_weight=0",
     "stages.ikeer_refine.params.losses.self_collision.weight=0",
     "stages.ikeer_refine.params.losses.foot_contact.params.swing_clearance_m=0"};
 

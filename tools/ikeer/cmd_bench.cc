@@ -5,9 +5,9 @@
 // the whole pipeline (the main job run as a child `ikeer run` at 1 and 2 threads; scaling; peak
 // RSS from wait4, tools/ikeer/bench_process.h) and of orocos-KDL's position IK on ik_init's
 // limb targets (tools/ikeer/bench_kdl.h), and the pipeline at 1 thread again without the
-// feasibility terms (self-collision, swing clearance; bench_report.h), printed as a table; --json
-// writes the figures (tools/ikeer/bench_report.h). No figure is checked here: the targets are
-// printed beside them.
+// feasibility terms (ik_init and refinement self-collision, swing clearance; bench_report.h),
+// printed as a table; --json writes the figures (tools/ikeer/bench_report.h). No figure is checked
+// here: the targets are printed beside them.
 //
 // The pipeline is the job file's own stage list (default: the shipped configs/demo.yaml, looked
 // up in the working directory and above the executable), with corpus.path and the output folder
