@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "filters/octree_key.h"
 #include "io/error.h"
 #include "io/npy.h"
 
@@ -133,8 +134,8 @@ GroundScene GroundScene::FromBoxes(const std::vector<Eigen::AlignedBox3d>& solid
     Check(voxels < kMaxBoxVoxels,
           what + " spans ~" + Num(voxels, 0) + " voxels at " + Num(resolution_m) + " m");
     octomap::OcTreeKey lo, hi;
-    Check(tree->coordToKeyChecked(box.min().x(), box.min().y(), box.min().z(), lo) &&
-              tree->coordToKeyChecked(box.max().x(), box.max().y(), box.max().z(), hi),
+    Check(OctreeKeyChecked(*tree, box.min().x(), box.min().y(), box.min().z(), &lo) &&
+              OctreeKeyChecked(*tree, box.max().x(), box.max().y(), box.max().z(), &hi),
           what + " lies outside the octree's range at this resolution");
     octomap::OcTreeKey k;
     for (unsigned x = lo[0]; x <= hi[0]; ++x) {
@@ -226,7 +227,7 @@ std::optional<double> GroundScene::GroundHeightBelow(const Eigen::Vector3d& p_W)
   const double res = tree.getResolution();
   const double z = p_W.z() - offset_z_;  // in the tree's own frame
   octomap::OcTreeKey key;
-  if (!tree.coordToKeyChecked(p_W.x(), p_W.y(), z, key)) return std::nullopt;
+  if (!OctreeKeyChecked(tree, p_W.x(), p_W.y(), z, &key)) return std::nullopt;
   const int max_steps = static_cast<int>(std::ceil(max_drop_ / res));
 
   if (Occupied(tree, key)) {  // buried: climb to the top of this solid column

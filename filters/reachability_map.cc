@@ -18,6 +18,7 @@
 #include <thread>
 #include <tuple>
 
+#include "filters/octree_key.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/hash.h"
@@ -127,7 +128,7 @@ std::unique_ptr<octomap::OcTree> SampleOneMap(const RobotModel& model, const Eff
     const Eigen::Vector3d p_RE =
         ref.point >= 0 ? data.p_WP[ref.point] : retarget::FramePose(model, data, ref.frame).p;
     octomap::OcTreeKey key;
-    if (tree->coordToKeyChecked(p_RE.x(), p_RE.y(), p_RE.z(), key)) keys.push_back(key);
+    if (OctreeKeyChecked(*tree, p_RE.x(), p_RE.y(), p_RE.z(), &key)) keys.push_back(key);
   }
   // Insert each leaf once, in a fixed order: the tree (and its .bt bytes) depend only on the
   // set of leaves hit.
@@ -342,14 +343,14 @@ bool ReachabilityMaps::Reachable(int e, const Eigen::Vector3d& p_RE) const {
   const double tol = options_.tolerance_m;
   octomap::OcTreeKey own;
   if (tol >= 0.5 * std::sqrt(3.0) * t.getResolution() &&
-      t.coordToKeyChecked(p_RE.x(), p_RE.y(), p_RE.z(), own)) {
+      OctreeKeyChecked(t, p_RE.x(), p_RE.y(), p_RE.z(), &own)) {
     const octomap::OcTreeNode* node = t.search(own);
     if (node != nullptr && t.isNodeOccupied(node)) return true;
   }
   octomap::OcTreeKey lo;
   octomap::OcTreeKey hi;
-  if (!t.coordToKeyChecked(p_RE.x() - tol, p_RE.y() - tol, p_RE.z() - tol, lo) ||
-      !t.coordToKeyChecked(p_RE.x() + tol, p_RE.y() + tol, p_RE.z() + tol, hi)) {
+  if (!OctreeKeyChecked(t, p_RE.x() - tol, p_RE.y() - tol, p_RE.z() - tol, &lo) ||
+      !OctreeKeyChecked(t, p_RE.x() + tol, p_RE.y() + tol, p_RE.z() + tol, &hi)) {
     return false;  // outside the octree's range (hundreds of metres): nothing is reachable
   }
   const double tol2 = tol * tol;

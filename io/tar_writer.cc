@@ -112,11 +112,17 @@ TarWriter::TarWriter(std::string path) : path_(std::move(path)) {
 TarWriter::~TarWriter() {
   if (archive_ != nullptr) {
     if (!closed_) {
-      // Abandoned: make libarchive's implicit close (end marker, final record) a no-op by
-      // taking the descriptor away first; the file stays truncated, which is the point.
+      // Abandoned: make libarchive's close (end marker, final record) write nothing by taking
+      // the descriptor away first (WriteToFd then fails with EBADF); the file stays truncated,
+      // which is the point. The close itself must still run: it is what frees the output
+      // filter's state and 10 KiB block buffer, and libarchive 3.6's archive_write_free skips
+      // it for an archive in the FATAL state (archive_write_fail, or an earlier failed write),
+      // leaking them (libarchive issue #1568, fixed upstream in 2025 by PR #2729; LeakSanitizer
+      // found it in ShardWriterTest.DestroyedWithoutFinishLeavesNothingBehind). Its error is
+      // expected and ignored.
       ::close(fd_);
       fd_ = -1;
-      archive_write_fail(archive_);
+      (void)archive_write_close(archive_);
     }
     archive_write_free(archive_);
   }

@@ -63,7 +63,9 @@ TEST(RunE2E, WritesShardsListingsAndReportsForEverySequence) {
     EXPECT_GT(row["frames"].get<int>(), 0);
   }
   std::map<std::string, std::string> defect_of;
-  for (const auto& d : Defects()["sequences"]) defect_of[d["id"]] = d.value("defect", "clean");
+  // (A named copy: a range-for over a member of the temporary would read freed memory.)
+  const json defects = Defects();
+  for (const auto& d : defects["sequences"]) defect_of[d["id"]] = d.value("defect", "clean");
   bool any_fail = false;
   for (const auto& line : rejected) {
     json row = json::parse(line);

@@ -77,6 +77,13 @@ TEST(GroundScene, HeightsOverAHandBuiltFloorAndPlatform) {
   EXPECT_FALSE(h(0, 0, GroundScene::kDefaultMaxDropM + 0.5).has_value());
   EXPECT_NEAR(*s.WithMaxDrop(10).GroundHeightBelow({0, 0, 7}), 0.0, 1e-9);
   EXPECT_FALSE(s.GroundHeightBelow({NAN, 0, 1}).has_value());
+  // Far outside the octree's range (+-1638.4 m at 5 cm): no ground, and no out-of-range
+  // double-to-int conversion inside octomap (UBSan caught one; filters/octree_key.h).
+  EXPECT_FALSE(h(1e9, 0, 1.0).has_value());
+  EXPECT_FALSE(h(0, -1e12, 1.0).has_value());
+  EXPECT_FALSE(h(0, 0, 1e10).has_value());
+  EXPECT_FALSE(h(1700, 0, 1.0).has_value());
+  EXPECT_THROW(GroundScene::FromBoxes({Box(1e9, 0, 0, 1e9 + 1, 1, 1)}, kRes), Error);
   // Shifted: the whole scene moves up.
   const GroundScene up = s.Shifted(0.25);
   EXPECT_NEAR(*up.GroundHeightBelow({1.0, 0, 1.0}), 0.55, 1e-9);

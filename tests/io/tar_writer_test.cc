@@ -210,6 +210,8 @@ TEST(TarWriterTest, RejectsMisuseWithTheFileNamed) {
   }
 }
 
+// Under LeakSanitizer (tools/test --sanitize) this is also the regression test for the output
+// buffers libarchive 3.6 leaks when an archive is freed without a close (io/tar_writer.cc).
 TEST(TarWriterTest, AbandonedWriterNeverWritesTheEndMarker) {
   ScratchDir dir("tar-abandon");
   const std::string path = (dir / "x.tar").string();
