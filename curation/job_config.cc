@@ -12,6 +12,7 @@
 #include "io/bvh_fk.h"
 #include "io/hash.h"
 #include "io/yaml_limits.h"
+#include "io/yaml_repeated_keys.h"
 
 namespace ikeer::curation {
 namespace fs = std::filesystem;
@@ -278,6 +279,12 @@ YAML::Node LoadYaml(const std::string& file, const std::vector<std::string>& ove
   // Before any walk of the tree (overrides included: a --set value is YAML too).
   if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
     d->Add(0, "", problem);
+    d->ThrowIfAny();
+  }
+  // yaml-cpp keeps both entries of a repeated key, and which one a check or a --set sees would
+  // depend on how it reads the mapping (io/yaml_repeated_keys.h).
+  if (const auto repeated = io::FindRepeatedYamlKey(root)) {
+    d->Add(repeated->line, repeated->path, io::RepeatedKeyProblem(*repeated, false));
     d->ThrowIfAny();
   }
   for (const std::string& raw : overrides) {

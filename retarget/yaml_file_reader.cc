@@ -4,6 +4,7 @@
 
 #include "io/error.h"
 #include "io/yaml_limits.h"
+#include "io/yaml_repeated_keys.h"
 
 namespace ikeer::retarget {
 
@@ -22,6 +23,9 @@ YAML::Node YamlFileReader::Load() const {
   }
   if (const std::string problem = io::YamlSizeProblem(root); !problem.empty()) {
     throw Error(what_ + " " + path_.string() + ": " + problem);
+  }
+  if (const auto repeated = io::FindRepeatedYamlKey(root)) {
+    Fail(repeated->path, io::RepeatedKeyProblem(*repeated));
   }
   return root;
 }
