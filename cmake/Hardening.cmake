@@ -19,10 +19,20 @@
 
 option(IKEER_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(IKEER_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
-# Build type of the sanitizer build: optimised enough for the suite to run in minutes, with
-# line tables for readable reports.
-set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -DNDEBUG" CACHE STRING "C++ flags of the Sanitize build type")
-set(CMAKE_C_FLAGS_SANITIZE "-O1 -DNDEBUG" CACHE STRING "C flags of the Sanitize build type")
+# Build type of the sanitizer build: -O1, so that Eigen's expression templates are inlined (at
+# -O0 every coefficient access is a call, and the demo job ran ~380x slower than the Release
+# build: 354 s against 0.93 s for 3 sequences of 6 s), with line tables for readable reports.
+# NDEBUG stays undefined: Eigen's own index and size assertions are a check ASan cannot make
+# inside a fixed-size matrix. CMake has already put an empty CMAKE_<LANG>_FLAGS_SANITIZE into
+# the cache when project() ran with this custom build type, so a plain set(... CACHE) would
+# never take effect (until 2026-12-18 it did not, and the sanitizer build was -O0): an empty
+# value is replaced here, one given with -D is kept.
+foreach(lang C CXX)
+  if(NOT CMAKE_${lang}_FLAGS_SANITIZE)
+    set(CMAKE_${lang}_FLAGS_SANITIZE "-O1" CACHE STRING "${lang} flags of the Sanitize build type"
+        FORCE)
+  endif()
+endforeach()
 
 if(IKEER_SANITIZE OR IKEER_FUZZ)
   # Every translation unit (first-party, tests, plug-ins) gets the same flags, so the run-time
@@ -31,6 +41,11 @@ if(IKEER_SANITIZE OR IKEER_FUZZ)
   set(_ikeer_san -fsanitize=address,undefined -fno-sanitize-recover=all)
   add_compile_options(${_ikeer_san} -fno-omit-frame-pointer)
   add_link_options(${_ikeer_san})
+  # The test executables' own code (GoogleTest cases, tests/common; target property
+  # IKEER_TEST_CODE, tests/CMakeLists.txt) at -O0: the checks are the same at any optimisation
+  # level, the time of the suite goes into the libraries' code they call (the pipeline, solvers,
+  # parsers: -O1 above), and -O0 takes ~40 % off those ~100 files' compile time.
+  add_compile_options($<$<BOOL:$<TARGET_PROPERTY:IKEER_TEST_CODE>>:-O0>)
   # Same allocator choice as the uninstrumented libceres.a (see above).
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -49,8 +64,10 @@ if(IKEER_FUZZ)
     message(FATAL_ERROR "IKEER_FUZZ needs clang (libFuzzer): configure with "
                         "-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
   endif()
-  # Coverage instrumentation for everything; only the fuzz targets link libFuzzer's main.
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Coverage instrumentation for the code the fuzz targets reach (libraries, ikeer, the
+  # targets); only the fuzz targets link libFuzzer's main. Not for test executables (target
+  # property IKEER_TEST_CODE, tests/CMakeLists.txt), which no fuzzer runs.
+  add_compile_options($<$<NOT:$<BOOL:$<TARGET_PROPERTY:IKEER_TEST_CODE>>>:-fsanitize=fuzzer-no-link>)
 endif()
 
 # Eigen's configuration as our flags produce it must be the one Debian's libceres.a was compiled
@@ -58,6 +75,7 @@ endif()
 include(CheckCXXSourceCompiles)
 get_directory_property(_ikeer_defs COMPILE_DEFINITIONS)
 get_directory_property(_ikeer_opts COMPILE_OPTIONS)
+list(FILTER _ikeer_opts EXCLUDE REGEX "^\\$<")  # per-target options (coverage, -O0 of tests)
 set(CMAKE_REQUIRED_DEFINITIONS)
 foreach(d ${_ikeer_defs})
   list(APPEND CMAKE_REQUIRED_DEFINITIONS -D${d})

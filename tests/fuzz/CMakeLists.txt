@@ -31,9 +31,13 @@ foreach(src ${fuzz_srcs})
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set(regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
 
-  add_executable(ikeer_fuzz_${name}_replay ${src} ${srcs_${name}} replay_main.cc)
-  target_link_libraries(ikeer_fuzz_${name}_replay PRIVATE ikeer_fuzz_util ${libs_${name}}
+  # The target's objects, compiled once for both executables.
+  add_library(ikeer_fuzz_${name}_objects OBJECT ${src} ${srcs_${name}})
+  target_link_libraries(ikeer_fuzz_${name}_objects PRIVATE ikeer_fuzz_util ${libs_${name}}
                         ikeer_warnings)
+  add_executable(ikeer_fuzz_${name}_replay replay_main.cc)
+  target_link_libraries(ikeer_fuzz_${name}_replay PRIVATE ikeer_fuzz_${name}_objects
+                        ikeer_fuzz_util ${libs_${name}} ikeer_warnings)
   set(inputs ${corpus})
   if(EXISTS ${regressions})
     list(APPEND inputs ${regressions})
@@ -42,7 +46,7 @@ foreach(src ${fuzz_srcs})
   set_tests_properties(fuzz_${name}_replay PROPERTIES TIMEOUT 600)
 
   if(IKEER_FUZZ)
-    add_executable(ikeer_fuzz_${name} ${src} ${srcs_${name}})
+    add_executable(ikeer_fuzz_${name} $<TARGET_OBJECTS:ikeer_fuzz_${name}_objects>)
     target_link_libraries(ikeer_fuzz_${name} PRIVATE ikeer_fuzz_util ${libs_${name}}
                           ikeer_warnings)
     target_link_options(ikeer_fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -17,8 +17,8 @@
 #include "curation/core/diagnostics.h"
 #include "curation/job_config.h"
 #include "curation/stages/builtin_stages.h"
-#include "filters/collision_model.h"
 #include "io/error.h"
+#include "retarget/collision_model.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 #include "retarget/skeleton_map.h"
@@ -32,12 +32,12 @@ using ::testing::HasSubstr;
 TEST(FindRepeatedYamlKey, NamesThePathAndBothLines) {
   // Line numbers by hand: the second `weight` is on line 6, the first on line 5.
   const YAML::Node doc = YAML::Load(
-      "name: x\n"                     // 1
-      "stages:\n"                     // 2
-      "  - stage: load\n"             // 3
-      "  - stage: refine\n"           // 4
-      "    params: {weight: 1,\n"     // 5
-      "             weight: 2}\n");   // 6
+      "name: x\n"                    // 1
+      "stages:\n"                    // 2
+      "  - stage: load\n"            // 3
+      "  - stage: refine\n"          // 4
+      "    params: {weight: 1,\n"    // 5
+      "             weight: 2}\n");  // 6
   const auto r = io::FindRepeatedYamlKey(doc);
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->path, "stages[1].params.weight");
@@ -113,28 +113,28 @@ TEST(RepeatedYamlKeys, EveryDescriptionReaderRefusesTheFile) {
   CopyWithLineAfter(g1 / "collision.yaml", capsules, "    - {a: [0.0, -0.064, -0.076]",
                     "  pelvis:\n    - {a: [0, 0, 0], b: [0, 0, 0.1], radius: 0.05}");
   const std::string capsule_error =
-      ErrorOf([&] { (void)filters::CollisionModel::Load(capsules, desc.model); });
+      ErrorOf([&] { (void)retarget::CollisionModel::Load(capsules, desc.model); });
   EXPECT_THAT(capsule_error,
               HasSubstr(capsules.string() + ": capsules.pelvis: given twice (line 27; first on "
                                             "line 25)"));
 
   // The keypoint map: its `robot:` key repeated.
   const fs::path map = dir / "map_twice.yaml";
-  CopyWithLineAfter(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", map, "robot:",
-                    "robot: unitree_h1");
+  CopyWithLineAfter(SourceDir() / "configs/keypoint_maps/g1_smplx.yaml", map,
+                    "robot:", "robot: unitree_h1");
   const std::string map_error = ErrorOf([&] { (void)retarget::KeypointMap::Load(map, desc); });
   EXPECT_THAT(map_error, HasSubstr(map.string() + ": robot: given twice (line"));
 
   // The skeleton map: a second `pelvis:` under joints.
   const fs::path skeleton = dir / "cmu_twice.yaml";
-  CopyWithLineAfter(SourceDir() / "configs/skeleton_maps/cmu.yaml", skeleton, "  pelvis:",
-                    "  pelvis: LowerBack");
+  CopyWithLineAfter(SourceDir() / "configs/skeleton_maps/cmu.yaml", skeleton,
+                    "  pelvis:", "  pelvis: LowerBack");
   const std::string skeleton_error = ErrorOf([&] { (void)retarget::SkeletonMap::Load(skeleton); });
   EXPECT_THAT(skeleton_error, HasSubstr(skeleton.string() + ": joints.pelvis: given twice (line"));
 
   // Without the repetition each copy loads (the error is the repetition, nothing else).
   EXPECT_NO_THROW(retarget::LoadRobotDescription(robot_dir / "robot.yaml"));
-  EXPECT_NO_THROW(filters::CollisionModel::Load(robot_dir / "collision.yaml", desc.model));
+  EXPECT_NO_THROW(retarget::CollisionModel::Load(robot_dir / "collision.yaml", desc.model));
 }
 
 TEST(RepeatedYamlKeys, JobFileIsAConfigErrorAtTheSecondLine) {
@@ -148,8 +148,7 @@ TEST(RepeatedYamlKeys, JobFileIsAConfigErrorAtTheSecondLine) {
                 "corpus: {format: beat2, path: other}\n");  // 5
   const curation::JobRegistries registries = curation::BuiltinRegistries();
   try {
-    (void)curation::LoadJobConfig(job.string(), {}, registries.stages,
-                                  registries.extensions.get());
+    (void)curation::LoadJobConfig(job.string(), {}, registries.stages, registries.extensions.get());
     FAIL() << "a job file with `corpus:` twice was accepted";
   } catch (const curation::ConfigError& e) {
     ASSERT_EQ(e.diagnostics().size(), 1u) << e.what();
