@@ -37,6 +37,15 @@ Audio Resample(const Audio& audio, int target_rate) {
   if (err != 0) throw Error(std::string("Resample: libsamplerate failed: ") + src_strerror(err));
   // Zeros already fill anything libsamplerate did not produce; trim to the exact length.
   out.samples.resize(static_cast<size_t>(n_out));
+  // Finite input can still overflow the filter: float samples near FLT_MAX (a float WAV is not
+  // bounded to [-1, 1]) sum to infinity (found by the audio fuzz target).
+  for (size_t i = 0; i < out.samples.size(); ++i) {
+    if (!std::isfinite(out.samples[i])) {
+      throw Error("Resample: " + std::to_string(audio.sample_rate) + " Hz -> " +
+                  std::to_string(target_rate) + " Hz gives a non-finite sample at frame " +
+                  std::to_string(i) + " (input samples too large to filter)");
+    }
+  }
   return out;
 }
 
