@@ -73,8 +73,7 @@ class ZmpCost final : public ceres::CostFunction {
         polygon_(std::move(polygon)),
         fps2_(fps * fps),
         margin_(margin_m),
-        s_(sqrt_weight),
-        J_(3, 3) {
+        s_(sqrt_weight) {
     set_num_residuals(1);
     for (int b = 0; b < 3; ++b) mutable_parameter_block_sizes()->push_back(fk_.block_size());
   }
@@ -135,7 +134,6 @@ class ZmpCost final : public ceres::CostFunction {
   const std::array<Eigen::Matrix3d, 3> R_WR_;
   const HalfPlanes polygon_;
   const double fps2_, margin_, s_;
-  Eigen::MatrixXd J_;
 };
 
 class ZmpLoss : public Loss {
