@@ -8,6 +8,7 @@
 #include "io/audio.h"
 #include "io/audio_features.h"
 #include "io/error.h"
+#include "io/format_fixed.h"
 #include "io/npy.h"
 #include "io/npz.h"
 #include "retarget/robot_description.h"
@@ -323,11 +324,6 @@ std::string PartKey(const std::string& id, size_t piece) {
   return id + buf;
 }
 
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
 
 }  // namespace
 
@@ -502,7 +498,7 @@ EncodedSequence EncodeProcessed(const ProcessedSequence& processed, const Encode
   }
   out.trim_note = "trim " + id + " stage=" + cut.stage + " reason=" + cut.reason + " kept " +
                   std::to_string(kept) + "/" + std::to_string(processed.pieces.size()) +
-                  " pieces, cut " + Fixed(frames_cut / fps, 2) + " of " + Fixed(T / fps, 2) + " s";
+                  " pieces, cut " + io::FormatFixed(frames_cut / fps, 2) + " of " + io::FormatFixed(T / fps, 2) + " s";
   return out;
 }
 

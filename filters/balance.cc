@@ -9,7 +9,7 @@
 #include "io/error.h"
 #include "retarget/robot_kinematics.h"
 #include "retarget/support_polygon.h"
-#include "retarget/trajectory_kinematics.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::filters {
 
@@ -34,7 +34,6 @@ Eigen::MatrixXd RateOf(const Eigen::MatrixXd& X, double fps) {
 CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
                                          const retarget::RobotTrajectory& traj, double ground_z) {
   const int T = traj.frames();
-  const int B = model.num_bodies();
   if (traj.p_WR.rows() != T || static_cast<int>(traj.R_WR.size()) != T ||
       traj.q.cols() != model.num_q()) {
     throw Error("centroidal motion: the trajectory has " + std::to_string(T) + " x " +
@@ -42,11 +41,19 @@ CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
                 std::to_string(model.num_q()) + "), " + std::to_string(traj.p_WR.rows()) +
                 " root positions and " + std::to_string(traj.R_WR.size()) + " orientations");
   }
-  if (!(traj.fps > 0.0)) throw Error("centroidal motion: fps must be > 0");
+  return ComputeCentroidalMotion(retarget::TrajectoryFk(model, traj), traj.fps, ground_z);
+}
+
+CentroidalMotion ComputeCentroidalMotion(const retarget::TrajectoryFk& fk, double fps,
+                                         double ground_z) {
+  const retarget::RobotModel& model = fk.model();
+  const int T = fk.frames();
+  const int B = model.num_bodies();
+  if (!(fps > 0.0)) throw Error("centroidal motion: fps must be > 0");
   if (!(model.total_mass() > 0.0)) {
     throw Error("centroidal motion: robot " + model.source() + " has no mass (URDF inertials)");
   }
-  const double dt = 1.0 / traj.fps;
+  const double dt = 1.0 / fps;
 
   // Per frame and body: the body's CoM in W and its orientation.
   std::vector<Eigen::Vector3d> p_WBcm(static_cast<size_t>(T) * B);
@@ -55,15 +62,14 @@ CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
   out.mass = model.total_mass();
   out.ground_z = ground_z;
   out.p_WCm.resize(T, 3);
-  retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
-    retarget::TrajectoryFrameKinematics(model, traj, t, &data);
+    const retarget::RobotData<double>& data = fk.frame(t);
     for (int b = 0; b < B; ++b) {
       const size_t i = static_cast<size_t>(t) * B + b;
       p_WBcm[i] = retarget::TransformPoint(data.X_WB[b], model.body(b).p_BBcm);
       R_WB[i] = data.X_WB[b].R;
     }
-    out.p_WCm.row(t) = retarget::CenterOfMass(model, data).transpose();
+    out.p_WCm.row(t) = fk.p_WCm(t).transpose();
   }
 
   // L(t) = Σ_b m_b (p_b − c) × v_b + R_b I_b R_bᵀ ω_b, with central-difference velocities.
@@ -88,7 +94,7 @@ CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
       out.L_Cm.row(t) = L.transpose();
     }
   }
-  out.Ld_Cm = T >= 3 ? RateOf(out.L_Cm, traj.fps) : Eigen::MatrixXd::Zero(T, 3);
+  out.Ld_Cm = T >= 3 ? RateOf(out.L_Cm, fps) : Eigen::MatrixXd::Zero(T, 3);
 
   // c̈: second differences (the ends take their neighbour's).
   out.a_WCm = Eigen::MatrixXd::Zero(T, 3);
@@ -156,18 +162,26 @@ double BalanceTrace::double_support_zmp_outside_frac() const {
 
 BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
                             const retarget::RobotTrajectory& traj, double contact_height_m) {
-  const retarget::RobotModel& model = robot.model;
+  return MeasureBalance(robot, traj, retarget::TrajectoryFk(robot.model, traj), contact_height_m);
+}
+
+BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
+                            const retarget::RobotTrajectory& traj, const retarget::TrajectoryFk& fk,
+                            double contact_height_m) {
   const int T = traj.frames();
-  const CentroidalMotion centroidal = ComputeCentroidalMotion(model, traj);
+  if (fk.frames() != T) {
+    throw Error("balance: the FK has " + std::to_string(fk.frames()) +
+                " frames, the trajectory " + std::to_string(T));
+  }
+  const CentroidalMotion centroidal = ComputeCentroidalMotion(fk, traj.fps);
   const bool labelled = traj.contacts.rows() == T && traj.contacts.cols() >= 2;
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   BalanceTrace out;
   out.zmp_outside.assign(static_cast<size_t>(T), kNaN);
   out.com_outside.assign(static_cast<size_t>(T), kNaN);
   out.double_support.assign(static_cast<size_t>(T), false);
-  retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
-    retarget::TrajectoryFrameKinematics(model, traj, t, &data);
+    const retarget::RobotData<double>& data = fk.frame(t);
     std::vector<Eigen::Vector2d> support;
     bool left = false, right = false;
     for (const retarget::FootDescription& foot : robot.feet) {

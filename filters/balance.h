@@ -31,6 +31,7 @@
 #include "retarget/robot_model.h"
 #include "retarget/robot_trajectory.h"
 #include "retarget/support_polygon.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::filters {
 
@@ -53,6 +54,9 @@ struct CentroidalMotion {
 // Throws Error for mismatched sizes, fps <= 0 or a model without mass.
 CentroidalMotion ComputeCentroidalMotion(const retarget::RobotModel& model,
                                          const retarget::RobotTrajectory& traj,
+                                         double ground_z = 0.0);
+// The same from a trajectory's FK (the sequence's cache, retarget/trajectory_fk.h) at `fps`.
+CentroidalMotion ComputeCentroidalMotion(const retarget::TrajectoryFk& fk, double fps,
                                          double ground_z = 0.0);
 
 // The ZMP of frame t on the floor (formula above). When c̈_z + g <= 0 (the robot falls faster
@@ -87,5 +91,10 @@ struct BalanceTrace {
 };
 BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
                             const retarget::RobotTrajectory& traj, double contact_height_m);
+// The same on the trajectory's FK (`fk` of `traj` on robot.model; Error when its frame count
+// differs).
+BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
+                            const retarget::RobotTrajectory& traj, const retarget::TrajectoryFk& fk,
+                            double contact_height_m);
 
 }  // namespace ikeer::filters

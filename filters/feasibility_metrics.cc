@@ -8,16 +8,15 @@
 #include "filters/balance.h"
 #include "retarget/metrics/motion_metrics.h"
 #include "retarget/robot_kinematics.h"
-#include "retarget/trajectory_kinematics.h"
 
 namespace ikeer::filters {
 
 void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
                            const retarget::CollisionModel* collision,
-                           const retarget::RobotTrajectory& traj, const Eigen::MatrixXd& contacts,
+                           const retarget::RobotTrajectory& traj,
+                           const retarget::TrajectoryFk& fk, const Eigen::MatrixXd& contacts,
                            curation::Metrics* m) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  const retarget::RobotModel& model = robot.model;
   const int T = traj.frames();
   const int F = static_cast<int>(robot.feet.size());
 
@@ -34,9 +33,8 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
 
   std::vector<double> ground(static_cast<size_t>(T), 0.0), self(static_cast<size_t>(T), 0.0);
   Eigen::MatrixXd toes(T, 3 * F), sole_z(T, F);
-  retarget::RobotData<double> data(model);
   for (int t = 0; t < T; ++t) {
-    retarget::TrajectoryFrameKinematics(model, traj, t, &data);
+    const retarget::RobotData<double>& data = fk.frame(t);
     for (int f = 0; f < F; ++f) {
       const retarget::FootDescription& foot = robot.feet[static_cast<size_t>(f)];
       toes.block<1, 3>(t, 3 * f) = data.p_WP[foot.toe].transpose();
@@ -77,7 +75,7 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
   (*m)["contact_preservation"] =
       F > 0 ? retarget::ContactPreservation(sole_z, foot_contacts) : kNaN;
   if (T > 0) {
-    const BalanceTrace balance = MeasureBalance(robot, labelled, retarget::kSkatingHeightThreshold);
+    const BalanceTrace balance = MeasureBalance(robot, labelled, fk, retarget::kSkatingHeightThreshold);
     (*m)["zmp_margin_max_m"] = balance.zmp_outside_max();
     (*m)["zmp_unloaded_frac"] = static_cast<double>(balance.unloaded_frames) / T;
     (*m)["zmp_double_support_margin_max_m"] = balance.double_support_zmp_outside_max();

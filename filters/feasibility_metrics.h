@@ -33,14 +33,17 @@
 #include "retarget/collision_model.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_trajectory.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::filters {
 
-// Adds the metrics above to `m`. `collision` may be null (the penetration figures are then
-// NaN); `contacts` (T, 2) are the labels to use when traj.contacts is empty.
+// Adds the metrics above to `m`. `fk` is the FK of `traj` on robot.model (the sequence's
+// cache); `collision` may be null (the penetration figures are then NaN); `contacts` (T, 2) are
+// the labels to use when traj.contacts is empty.
 void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
                            const retarget::CollisionModel* collision,
-                           const retarget::RobotTrajectory& traj, const Eigen::MatrixXd& contacts,
+                           const retarget::RobotTrajectory& traj,
+                           const retarget::TrajectoryFk& fk, const Eigen::MatrixXd& contacts,
                            curation::Metrics* m);
 
 }  // namespace ikeer::filters

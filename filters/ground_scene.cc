@@ -11,9 +11,12 @@
 
 #include "filters/octree_key.h"
 #include "io/error.h"
+#include "io/format_fixed.h"
 #include "io/npy.h"
 
 namespace ikeer::filters {
+using io::FormatFixed;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -23,11 +26,6 @@ constexpr int kTreeDepth = 16;
 // FromBoxes refuses boxes that would take more voxels than this (a unit mix-up, mm for m).
 constexpr double kMaxBoxVoxels = 5e7;
 
-std::string Num(double v, int digits = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
 
 // The header of a .bt file, parsed the way octomap's AbstractOcTree::readHeader does (first line
 // fixed; then `id`, `size`, `res` and `#` comment lines in any order, up to a `data` line).
@@ -122,7 +120,7 @@ GroundScene GroundScene::FlatFloor(double height_m) {
 GroundScene GroundScene::FromBoxes(const std::vector<Eigen::AlignedBox3d>& solids_W,
                                    double resolution_m) {
   Check(resolution_m > 0.0 && std::isfinite(resolution_m),
-        "GroundScene::FromBoxes: resolution " + Num(resolution_m, 6) + " m is not positive");
+        "GroundScene::FromBoxes: resolution " + FormatFixed(resolution_m, 6) + " m is not positive");
   auto tree = std::make_unique<octomap::OcTree>(resolution_m);
   const float occupied = tree->getClampingThresMaxLog();
   for (size_t b = 0; b < solids_W.size(); ++b) {
@@ -132,7 +130,7 @@ GroundScene GroundScene::FromBoxes(const std::vector<Eigen::AlignedBox3d>& solid
     Check(!box.isEmpty(), what + " is empty (min > max)");
     const double voxels = ((box.sizes() / resolution_m).array() + 2.0).prod();
     Check(voxels < kMaxBoxVoxels,
-          what + " spans ~" + Num(voxels, 0) + " voxels at " + Num(resolution_m) + " m");
+          what + " spans ~" + FormatFixed(voxels, 0) + " voxels at " + FormatFixed(resolution_m) + " m");
     octomap::OcTreeKey lo, hi;
     Check(OctreeKeyChecked(*tree, box.min().x(), box.min().y(), box.min().z(), &lo) &&
               OctreeKeyChecked(*tree, box.max().x(), box.max().y(), box.max().z(), &hi),
@@ -211,7 +209,7 @@ GroundScene GroundScene::Shifted(double dz) const {
 
 GroundScene GroundScene::WithMaxDrop(double max_drop_m) const {
   Check(max_drop_m > 0.0 && std::isfinite(max_drop_m),
-        "GroundScene::WithMaxDrop: " + Num(max_drop_m) + " m is not positive");
+        "GroundScene::WithMaxDrop: " + FormatFixed(max_drop_m) + " m is not positive");
   GroundScene s = *this;
   s.max_drop_ = max_drop_m;
   return s;
@@ -269,10 +267,10 @@ size_t GroundScene::occupied_leaves() const {
 }
 
 std::string GroundScene::Describe() const {
-  if (!tree_) return "flat floor at z = " + Num(floor_z_) + " m";
-  std::string s = "OctoMap scene " + source_ + " (res " + Num(resolution_m()) + " m";
+  if (!tree_) return "flat floor at z = " + FormatFixed(floor_z_) + " m";
+  std::string s = "OctoMap scene " + source_ + " (res " + FormatFixed(resolution_m()) + " m";
   if (offset_z_ != 0.0) {
-    s += ", shifted " + std::string(offset_z_ > 0 ? "+" : "") + Num(offset_z_) + " m";
+    s += ", shifted " + std::string(offset_z_ > 0 ? "+" : "") + FormatFixed(offset_z_) + " m";
   }
   return s + ")";
 }

@@ -18,6 +18,7 @@
 #include "curation/core/sequence_keypoints.h"
 #include "filters/ground_scene.h"
 #include "io/error.h"
+#include "io/format_fixed.h"
 #include "retarget/frame_conversion.h"
 #include "retarget/human_fk.h"
 #include "retarget/rotation.h"
@@ -25,6 +26,8 @@
 #include "retarget/smplx_skeleton.h"
 
 namespace ikeer::filters {
+using io::FormatFixed;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -35,11 +38,6 @@ using curation::Sequence;
 using curation::StageResult;
 namespace sj = retarget::smplx_joint;
 
-std::string Num(double v, int digits = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
 
 // First frame (row) with a NaN/inf in `m`, or -1; `column` receives the column.
 int FirstNonFiniteRow(const Eigen::MatrixXd& m, int* column) {
@@ -215,8 +213,8 @@ class HumanPlausibilityStage : public curation::Stage {
     }
     if (std::abs(seq.fps() - expected_fps_) > fps_tolerance_) {
       return StageResult::Drop("frame_rate_mismatch",
-                               "frame rate " + Num(seq.fps()) + " fps, expected " +
-                                   Num(expected_fps_) + " ± " + Num(fps_tolerance_) +
+                               "frame rate " + FormatFixed(seq.fps()) + " fps, expected " +
+                                   FormatFixed(expected_fps_) + " ± " + FormatFixed(fps_tolerance_) +
                                    " (resample on load with corpus.fps)",
                                m);
     }
@@ -234,9 +232,9 @@ class HumanPlausibilityStage : public curation::Stage {
       m["audio_overlap_frac"] = overlap;
       if (overlap < min_audio_overlap_) {
         return StageResult::Drop("audio_no_overlap",
-                                 "audio covers " + Num(seq.audio_overlap_s, 2) + " s of the " +
-                                     Num(duration, 2) + " s motion (" + Num(overlap) +
-                                     " < min_audio_overlap = " + Num(min_audio_overlap_) + ")",
+                                 "audio covers " + FormatFixed(seq.audio_overlap_s, 2) + " s of the " +
+                                     FormatFixed(duration, 2) + " s motion (" + FormatFixed(overlap) +
+                                     " < min_audio_overlap = " + FormatFixed(min_audio_overlap_) + ")",
                                  m);
       }
       double sum_sq = 0;
@@ -247,7 +245,7 @@ class HumanPlausibilityStage : public curation::Stage {
       if (rms < min_audio_rms_) {
         return StageResult::Drop(
             "audio_silent",
-            "audio RMS " + Num(rms, 6) + " below min_audio_rms = " + Num(min_audio_rms_, 6), m);
+            "audio RMS " + FormatFixed(rms, 6) + " below min_audio_rms = " + FormatFixed(min_audio_rms_, 6), m);
       }
     }
 
@@ -275,9 +273,9 @@ class HumanPlausibilityStage : public curation::Stage {
     m["root_speed_max_mps"] = max_speed;
     if (max_speed > max_root_speed_) {
       return StageResult::Drop("root_teleport",
-                               "root moves at " + Num(max_speed, 2) + " m/s at frame " +
+                               "root moves at " + FormatFixed(max_speed, 2) + " m/s at frame " +
                                    std::to_string(max_speed_frame) +
-                                   " (> max_root_speed_mps = " + Num(max_root_speed_, 2) + ")",
+                                   " (> max_root_speed_mps = " + FormatFixed(max_root_speed_, 2) + ")",
                                m)
           .WithBadFrames(CloseGaps(curation::RangesOf(fast), one_second));
     }
@@ -345,19 +343,19 @@ class HumanPlausibilityStage : public curation::Stage {
     m["axial_twist_max_rad"] = twist;
     std::string twisted_why;
     if (knee_hyper > hyperextension_tol_) {
-      twisted_why = "knee bent backwards by " + Num(knee_hyper) + " rad at frame " +
-                    std::to_string(knee_frame) + " (> " + Num(hyperextension_tol_) + ")";
+      twisted_why = "knee bent backwards by " + FormatFixed(knee_hyper) + " rad at frame " +
+                    std::to_string(knee_frame) + " (> " + FormatFixed(hyperextension_tol_) + ")";
     } else if (elbow_hyper > hyperextension_tol_) {
-      twisted_why = "elbow bent backwards by " + Num(elbow_hyper) + " rad at frame " +
-                    std::to_string(elbow_frame) + " (> " + Num(hyperextension_tol_) + ")";
+      twisted_why = "elbow bent backwards by " + FormatFixed(elbow_hyper) + " rad at frame " +
+                    std::to_string(elbow_frame) + " (> " + FormatFixed(hyperextension_tol_) + ")";
     } else if (limb_angle > max_limb_angle_) {
-      twisted_why = "joint " + std::to_string(limb_joint) + " rotated " + Num(limb_angle) +
+      twisted_why = "joint " + std::to_string(limb_joint) + " rotated " + FormatFixed(limb_angle) +
                     " rad at frame " + std::to_string(limb_frame) +
-                    " (> max_limb_angle_rad = " + Num(max_limb_angle_) + ")";
+                    " (> max_limb_angle_rad = " + FormatFixed(max_limb_angle_) + ")";
     } else if (twist > max_axial_twist_) {
-      twisted_why = "joint " + std::to_string(twist_joint) + " twisted " + Num(twist) +
+      twisted_why = "joint " + std::to_string(twist_joint) + " twisted " + FormatFixed(twist) +
                     " rad about its bone at frame " + std::to_string(twist_frame) +
-                    " (> max_axial_twist_rad = " + Num(max_axial_twist_) + ")";
+                    " (> max_axial_twist_rad = " + FormatFixed(max_axial_twist_) + ")";
     }
     if (!twisted_why.empty()) {
       return StageResult::Drop("twisted_limb", twisted_why, m)
@@ -407,9 +405,9 @@ class HumanPlausibilityStage : public curation::Stage {
     if (float_s > max_float_s_) {
       const int allowed = static_cast<int>(std::floor(max_float_s_ * fps + 1e-9));
       return StageResult::Drop("floating",
-                               "lowest foot joint more than " + Num(float_height_, 2) +
-                                   " m above the ground for " + Num(float_s, 2) + " s (> " +
-                                   Num(max_float_s_, 2) + " s; highest " + Num(float_max) + " m; " +
+                               "lowest foot joint more than " + FormatFixed(float_height_, 2) +
+                                   " m above the ground for " + FormatFixed(float_s, 2) + " s (> " +
+                                   FormatFixed(max_float_s_, 2) + " s; highest " + FormatFixed(float_max) + " m; " +
                                    scene.Describe() + ")",
                                m)
           .WithBadFrames(RunsLongerThan(airborne, allowed));
@@ -425,9 +423,9 @@ class HumanPlausibilityStage : public curation::Stage {
     m["penetration_max_m"] = pen;
     if (pen > penetration_) {
       return StageResult::Drop("ground_penetration",
-                               "lowest body joint " + Num(pen) + " m below the ground at frame " +
+                               "lowest body joint " + FormatFixed(pen) + " m below the ground at frame " +
                                    std::to_string(pen_frame) + " (> penetration_m = " +
-                                   Num(penetration_) + "; " + scene.Describe() + ")",
+                                   FormatFixed(penetration_) + "; " + scene.Describe() + ")",
                                m)
           .WithBadFrames(curation::RangesOf(sunk));
     }
@@ -456,8 +454,8 @@ class HumanPlausibilityStage : public curation::Stage {
         }
       }
       return StageResult::Drop("root_jerk",
-                               "mean root jerk " + Num(jerk, 1) +
-                                   " m/s^3 (>= max_root_jerk_mps3 = " + Num(max_root_jerk_, 1) +
+                               "mean root jerk " + FormatFixed(jerk, 1) +
+                                   " m/s^3 (>= max_root_jerk_mps3 = " + FormatFixed(max_root_jerk_, 1) +
                                    ")",
                                m)
           .WithBadFrames(curation::RangesOf(shaky));
@@ -478,9 +476,9 @@ class HumanPlausibilityStage : public curation::Stage {
       const bool low = pel_min < min_pelvis_height_;
       return StageResult::Drop(
                  "pelvis_height",
-                 "pelvis " + Num(low ? pel_min : pel_max) + " m above the ground at frame " +
+                 "pelvis " + FormatFixed(low ? pel_min : pel_max) + " m above the ground at frame " +
                      std::to_string(low ? pel_min_frame : pel_max_frame) + ", outside [" +
-                     Num(min_pelvis_height_, 2) + ", " + Num(max_pelvis_height_, 2) + "] m",
+                     FormatFixed(min_pelvis_height_, 2) + ", " + FormatFixed(max_pelvis_height_, 2) + "] m",
                  m)
           .WithBadFrames(curation::RangesOf(pelvis_out));
     }

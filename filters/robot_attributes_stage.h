@@ -2,10 +2,12 @@
 // Drops retargeted sequences the robot cannot execute, or that do not follow the human well
 // enough to be worth keeping.
 //
-// Runs after ik_init or ikeer_refine (default needs: ik_init); reads seq.robot (the trajectory)
-// and seq.human (the human keypoints, from which it rebuilds the scaled targets exactly as the
-// retargeting stages do). Every check is measured on every sequence; the checks are then taken
-// in this fixed order and the first that fails drops the sequence, with its reason code:
+// Runs after ik_init or ikeer_refine (default needs: ik_init); reads seq.robot (the trajectory),
+// its FK (the sequence's cache, Sequence::RobotFk: one pass shared with retarget_metrics) and
+// seq.retarget (the targets the trajectory was solved for). Each check is a unit of its own with
+// its parameters (filters/robot_checks/); every check is measured on every sequence, then they
+// are taken in this fixed order and the first that fails drops the sequence, with its reason
+// code:
 //
 //   joint_limits     worst joint position beyond the URDF limits > joint_limit_tolerance_rad.
 //                    Bad frames: those with any joint beyond by more than the tolerance.

@@ -27,6 +27,20 @@ struct JointMotion {
 
   int num_joints() const { return static_cast<int>(names.size()); }
   double duration_s() const { return num_frames / fps; }
+  // Frames [begin, end) (0 <= begin <= end <= num_frames; the caller checks); the skeleton and
+  // the rest pose copied.
+  JointMotion Slice(int begin, int end) const {
+    JointMotion out;
+    out.fps = fps;
+    out.names = names;
+    out.parents = parents;
+    out.rest_p_WJ = rest_p_WJ;
+    out.num_frames = end - begin;
+    const size_t J = names.size();
+    out.p_WJ.assign(p_WJ.begin() + begin * J, p_WJ.begin() + end * J);
+    out.R_WJ.assign(R_WJ.begin() + begin * J, R_WJ.begin() + end * J);
+    return out;
+  }
   const Eigen::Vector3d& position(int t, int j) const { return p_WJ[Index(t, j)]; }
   const Eigen::Matrix3d& orientation(int t, int j) const { return R_WJ[Index(t, j)]; }
   // Index of the joint called `name`, or -1.

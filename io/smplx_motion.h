@@ -31,6 +31,14 @@ struct SmplxMotion {
 
   int frames() const { return static_cast<int>(poses.rows()); }
   double duration_s() const { return frames() / fps; }
+  // Frames [begin, end) (0 <= begin <= end <= frames(); the caller checks): poses and, when
+  // present, trans; the per-sequence members (betas, model, gender, skeleton, axis) copied.
+  SmplxMotion Slice(int begin, int end) const {
+    SmplxMotion out = *this;
+    out.poses = poses.middleRows(begin, end - begin);
+    if (trans.rows() > 0) out.trans = trans.middleRows(begin, end - begin);
+    return out;
+  }
 };
 
 }  // namespace ikeer::io

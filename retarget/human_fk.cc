@@ -65,6 +65,18 @@ HumanKeypoints::HumanKeypoints(double fps, int num_frames, SmplxSkeleton skeleto
   R_WJ_.resize(n);
 }
 
+HumanKeypoints HumanKeypoints::Slice(int begin, int end) const {
+  if (begin < 0 || end < begin || end > num_frames_) {
+    throw Error("HumanKeypoints: frames [" + std::to_string(begin) + ", " + std::to_string(end) +
+                ") outside [0, " + std::to_string(num_frames_) + "]");
+  }
+  HumanKeypoints out(fps_, end - begin, skeleton_, joints_, NoFill{});
+  const size_t S = joints_.size();
+  std::copy(p_WJ_.begin() + begin * S, p_WJ_.begin() + end * S, out.p_WJ_.begin());
+  std::copy(R_WJ_.begin() + begin * S, R_WJ_.begin() + end * S, out.R_WJ_.begin());
+  return out;
+}
+
 int HumanKeypoints::slot(int j) const {
   if (!has_joint(j)) ThrowBadIndex(0, j);
   return slot_[j];

@@ -71,6 +71,10 @@ class HumanKeypoints {
   const std::vector<Eigen::Vector3d>& positions() const { return p_WJ_; }
   const std::vector<Eigen::Matrix3d>& orientations() const { return R_WJ_; }
 
+  // Frames [begin, end) as keypoints of their own (same joints and skeleton). Throws Error for
+  // a range outside [0, num_frames()].
+  HumanKeypoints Slice(int begin, int end) const;
+
  private:
   // The FK writes the arrays directly (no per-element index checks on the hot path).
   friend HumanKeypoints ComputeHumanKeypoints(const io::SmplxMotion&, const SmplxSkeleton&,

@@ -17,6 +17,18 @@ struct RobotTrajectory {
 
   int frames() const { return static_cast<int>(q.rows()); }
   bool empty() const { return q.rows() == 0; }
+  // Frames [begin, end) of every member that has rows (an empty member stays empty); the
+  // caller checks that the range is inside each.
+  RobotTrajectory Slice(int begin, int end) const {
+    const int n = end - begin;
+    RobotTrajectory out;
+    out.fps = fps;
+    if (q.rows() > 0) out.q = q.middleRows(begin, n);
+    if (p_WR.rows() > 0) out.p_WR = p_WR.middleRows(begin, n);
+    if (!R_WR.empty()) out.R_WR.assign(R_WR.begin() + begin, R_WR.begin() + end);
+    if (contacts.rows() > 0) out.contacts = contacts.middleRows(begin, n);
+    return out;
+  }
 };
 
 }  // namespace ikeer::retarget

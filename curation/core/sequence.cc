@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 
 #include "io/audio_features.h"
 #include "io/error.h"
@@ -21,6 +22,13 @@ bool CheckRows(int64_t rows, int frames, const std::string& member, const Sequen
 }
 
 }  // namespace
+
+const retarget::TrajectoryFk& Sequence::RobotFk(const retarget::RobotModel& model) {
+  if (!robot_fk || !robot_fk->Matches(model, robot)) {
+    robot_fk = std::make_shared<const retarget::TrajectoryFk>(model, robot);
+  }
+  return *robot_fk;
+}
 
 Metrics Sequence::AllMetrics() const {
   Metrics all;
@@ -49,29 +57,10 @@ Sequence SliceSequence(const Sequence& seq, const FrameRange& range) {
   out.outcomes = seq.outcomes;
 
   if (seq.motion) {
-    const io::SmplxMotion& m = *seq.motion;
-    io::SmplxMotion& pm = out.motion.emplace();
-    pm.fps = m.fps;
-    pm.poses = m.poses.middleRows(b, n);
-    if (CheckRows(m.trans.rows(), T, "motion.trans", seq)) pm.trans = m.trans.middleRows(b, n);
-    pm.betas = m.betas;
-    pm.model = m.model;
-    pm.gender = m.gender;
-    pm.source_skeleton = m.source_skeleton;
-    pm.up_axis = m.up_axis;
+    CheckRows(seq.motion->trans.rows(), T, "motion.trans", seq);
+    out.motion = seq.motion->Slice(b, range.end);
   }
-  if (seq.joints) {
-    const io::JointMotion& m = *seq.joints;
-    io::JointMotion& pm = out.joints.emplace();
-    pm.fps = m.fps;
-    pm.names = m.names;
-    pm.parents = m.parents;
-    pm.rest_p_WJ = m.rest_p_WJ;
-    pm.num_frames = n;
-    const size_t J = m.names.size();
-    pm.p_WJ.assign(m.p_WJ.begin() + b * J, m.p_WJ.begin() + (b + n) * J);
-    pm.R_WJ.assign(m.R_WJ.begin() + b * J, m.R_WJ.begin() + (b + n) * J);
-  }
+  if (seq.joints) out.joints = seq.joints->Slice(b, range.end);
   const double fps = seq.fps();
 
   // Audio: sample 0 of seq.audio is at source frame seq.frame_offset.
@@ -104,30 +93,23 @@ Sequence SliceSequence(const Sequence& seq, const FrameRange& range) {
   }
 
   if (seq.human) {
-    const retarget::HumanKeypoints& h = *seq.human;
-    CheckRows(h.num_frames(), T, "human keypoints", seq);
-    retarget::HumanKeypoints& ph = out.human.emplace(h.fps(), n, h.skeleton(), h.joints());
-    for (int t = 0; t < n; ++t) {
-      for (int j : h.joints()) {
-        ph.mutable_position(t, j) = h.position(b + t, j);
-        ph.mutable_orientation(t, j) = h.orientation(b + t, j);
-      }
-    }
+    CheckRows(seq.human->num_frames(), T, "human keypoints", seq);
+    out.human = seq.human->Slice(b, range.end);
   }
-
   if (seq.retarget) {
     CheckRows(seq.retarget->targets.frames(), T, "retarget targets", seq);
     out.retarget = retarget::SliceRetargetInputs(*seq.retarget, b, b + n);
   }
   const retarget::RobotTrajectory& r = seq.robot;
-  out.robot.fps = r.fps;
-  if (CheckRows(r.q.rows(), T, "robot.q", seq)) out.robot.q = r.q.middleRows(b, n);
-  if (CheckRows(r.p_WR.rows(), T, "robot.p_WR", seq)) out.robot.p_WR = r.p_WR.middleRows(b, n);
-  if (CheckRows(static_cast<int64_t>(r.R_WR.size()), T, "robot.R_WR", seq)) {
-    out.robot.R_WR.assign(r.R_WR.begin() + b, r.R_WR.begin() + b + n);
-  }
-  if (CheckRows(r.contacts.rows(), T, "robot.contacts", seq)) {
-    out.robot.contacts = r.contacts.middleRows(b, n);
+  CheckRows(r.q.rows(), T, "robot.q", seq);
+  CheckRows(r.p_WR.rows(), T, "robot.p_WR", seq);
+  CheckRows(static_cast<int64_t>(r.R_WR.size()), T, "robot.R_WR", seq);
+  CheckRows(r.contacts.rows(), T, "robot.contacts", seq);
+  out.robot = r.Slice(b, range.end);
+  // The trajectory's FK cache, when it is the FK of this trajectory (a stale one is dropped).
+  if (seq.robot_fk && seq.robot_fk->frames() == T &&
+      seq.robot_fk->Matches(seq.robot_fk->model(), r)) {
+    out.robot_fk = std::make_shared<const retarget::TrajectoryFk>(seq.robot_fk->Slice(b, b + n));
   }
 
   // keep_ranges: an empty list means "the whole record", so a piece that none of them touches

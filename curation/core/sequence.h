@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "retarget/human_fk.h"
 #include "retarget/retarget_setup.h"
 #include "retarget/robot_trajectory.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::curation {
 
@@ -87,11 +89,19 @@ struct Sequence {
 
   // --- filled by the retargeting stages ---
   retarget::RobotTrajectory robot;
+  // The FK of every frame of `robot`, made on first use by RobotFk() and shared by every stage
+  // that measures or judges the trajectory (one FK pass however many read it). A cache: it is
+  // recomputed when `robot` is no longer the trajectory it was made from.
+  std::shared_ptr<const retarget::TrajectoryFk> robot_fk;
 
   // --- filled by any stage ---
   // Stages that trim (rather than drop) record the clean pieces here; empty = the whole motion.
   std::vector<FrameRange> keep_ranges;
   std::vector<StageOutcome> outcomes;
+
+  // The FK of `robot` on `model` (robot_fk, computed now if it is missing or stale). Throws
+  // Error when the trajectory's arrays do not fit the model.
+  const retarget::TrajectoryFk& RobotFk(const retarget::RobotModel& model);
 
   int frames() const { return motion ? motion->frames() : joints ? joints->num_frames : 0; }
   double fps() const { return motion ? motion->fps : joints ? joints->fps : 30.0; }
@@ -104,7 +114,7 @@ struct Sequence {
 // motion's poses and trans, log_mel rows, audio_energy, the human keypoints, the retarget inputs
 // (contacts and targets sliced; the scaling and the whole sequence's ground kept, so a piece is
 // judged against the targets its trajectory was solved for), the robot trajectory (p_WR, R_WR,
-// q, contacts); keep_ranges are intersected with the range and
+// q, contacts) and its FK cache (when current); keep_ranges are intersected with the range and
 // shifted (a piece that none of them touches gets the single empty range {0, 0}: nothing to
 // keep, since an empty list would mean the whole piece). The audio is cut at the source's
 // frame-to-sample alignment, samples [round(f0·rate/fps), round(f1·rate/fps)) with f0, f1 the range

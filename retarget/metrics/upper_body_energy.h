@@ -19,6 +19,7 @@
 #include "retarget/metrics/metric_point_sets.h"
 #include "retarget/robot_model.h"
 #include "retarget/robot_trajectory.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::retarget {
 
@@ -29,6 +30,14 @@ Eigen::MatrixXd UpperBodySignal(const RobotModel& model, const KeypointMap& map,
 // NCC(E_m, E_a) against the audio energy on the same frames; NaN when there is nothing to
 // correlate (fewer than 3 frames, E_a of another length).
 double UpperBodyEnergyNcc(const RobotModel& model, const KeypointMap& map,
+                          const MetricPointSets& sets, const RobotTrajectory& trajectory,
+                          const Eigen::VectorXd& energy_a);
+
+// The same from the trajectory's FK (`fk` of `trajectory`; the sequence's cache), which
+// normalises the root quaternion first (trajectory_fk.h).
+Eigen::MatrixXd UpperBodySignal(const TrajectoryFk& fk, const KeypointMap& map,
+                                const MetricPointSets& sets, const RobotTrajectory& trajectory);
+double UpperBodyEnergyNcc(const TrajectoryFk& fk, const KeypointMap& map,
                           const MetricPointSets& sets, const RobotTrajectory& trajectory,
                           const Eigen::VectorXd& energy_a);
 

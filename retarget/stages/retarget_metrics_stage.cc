@@ -11,11 +11,13 @@
 #include "retarget/metrics/align_bc.h"
 #include "retarget/metrics/energy_ncc.h"
 #include "retarget/metrics/motion_metrics.h"
+#include "retarget/metrics/trajectory_points.h"
 #include "retarget/metrics/upper_body_energy.h"
 #include "retarget/retarget_setup.h"
 #include "retarget/retarget_targets.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -73,26 +75,13 @@ class RetargetMetricsStage : public curation::Stage {
     const FootContacts& contacts = seq.retarget->contacts;
     const HumanScaling& scaling = seq.retarget->scaling;
 
-    std::vector<Eigen::Vector3d> p_robot, p_target;
-    p_robot.reserve(static_cast<size_t>(T) * mpjpe_keypoints_.size());
-    p_target.reserve(p_robot.capacity());
-    Eigen::MatrixXd feet(T, 3 * foot_points_.size());
     Eigen::MatrixXd effectors(T, 3 * sets_->jerk.size());
     Eigen::MatrixXd upper_rel(T, 3 * sets_->align.size());
-    RobotData<double> data(model);
+    // The trajectory's FK, shared with every other stage that reads it (one pass).
+    const TrajectoryFk& fk = seq.RobotFk(model);
     for (int t = 0; t < T; ++t) {
-      const Eigen::Matrix3d R_WR = traj.R_WR[t].normalized().toRotationMatrix();
+      const RobotData<double>& data = fk.frame(t);
       const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
-      const Eigen::VectorXd q = traj.q.row(t).transpose();
-      ForwardKinematics(model, p_WR, R_WR, q, &data);
-      for (int k : mpjpe_keypoints_) {
-        const Keypoint& kp = map_->keypoint(k);
-        p_robot.push_back(data.X_WB[kp.body] * kp.p_BP);
-        p_target.push_back(targets.position(t, k));
-      }
-      for (size_t i = 0; i < foot_points_.size(); ++i) {
-        feet.block<1, 3>(t, 3 * i) = data.p_WP[foot_points_[i]].transpose();
-      }
       for (size_t i = 0; i < sets_->jerk.size(); ++i) {
         const Keypoint& kp = map_->keypoint(sets_->jerk[i]);
         effectors.block<1, 3>(t, 3 * i) = TransformPoint(data.X_WB[kp.body], kp.p_BP).transpose();
@@ -105,7 +94,9 @@ class RetargetMetricsStage : public curation::Stage {
     }
 
     Metrics m;
-    m["g_mpjpe_m"] = GlobalMpjpe(p_robot, p_target);
+    // G_MPJPE and the feet: the functions robot_attributes thresholds (trajectory_points.h).
+    m["g_mpjpe_m"] = TrajectoryGlobalMpjpe(fk, *map_, mpjpe_keypoints_, targets);
+    const Eigen::MatrixXd feet = NamedPointTracks(fk, foot_points_);
     Eigen::VectorXd lower(model.num_q()), upper(model.num_q());
     for (int j = 0; j < model.num_q(); ++j) {
       lower(j) = model.joint(j).lower;
@@ -121,7 +112,7 @@ class RetargetMetricsStage : public curation::Stage {
     m["skating_mps"] = SkatingVelocity(feet, fps, 0.0, skating_threshold_);
     m["jerk_mps3"] = Jerk(effectors, fps);
     // OmniRetarget / holosoma feasibility figures and the worst ZMP margin.
-    filters::AddFeasibilityMetrics(*robot_, collision_.get(), traj, human_contacts, &m);
+    filters::AddFeasibilityMetrics(*robot_, collision_.get(), traj, fk, human_contacts, &m);
     // L1 diversity of this sequence, S / T (metrics.md; the corpus value is Σ S / Σ T), over the
     // pelvis-relative positions of the upper-body links, and of the same human joints.
     m["l1_diversity_robot"] = T > 0 ? L1DiversitySum(upper_rel) / T : kNaN;
@@ -162,7 +153,7 @@ class RetargetMetricsStage : public curation::Stage {
       m["align_human_links"] =
           AlignSequence(human_upper_rel, human_speed, fps, seq.audio, mode_).bc;
       // The upper-body energy the refinement optimises and reports (upper_body_energy.h).
-      m["ncc_robot"] = UpperBodyEnergyNcc(model, *map_, *sets_, traj, seq.audio_energy);
+      m["ncc_robot"] = UpperBodyEnergyNcc(fk, *map_, *sets_, traj, seq.audio_energy);
       m["ncc_human"] = EnergyNcc(human_energy_rel, fps, seq.audio_energy);
       m["align_human"] = HumanAlign(human, seq.audio, mode_).bc;
       const std::vector<AlignPoint>& align = sets_->align;

@@ -9,6 +9,8 @@
 #include <functional>
 #include <sstream>
 
+#include "io/format_fixed.h"
+
 namespace ikeer::bench {
 namespace {
 
@@ -134,9 +136,7 @@ std::string Grouped(double v) {
 
 std::string Fixed(double v, int decimals) {
   if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
+  return io::FormatFixed(v, decimals);
 }
 
 std::string Pad(const std::string& s, size_t width, bool right) {
