@@ -324,7 +324,6 @@ std::string PartKey(const std::string& id, size_t piece) {
   return id + buf;
 }
 
-
 }  // namespace
 
 EncodedSequence EncodeSequence(const Sequence& seq, const EncodeContext& ctx) {
@@ -498,7 +497,8 @@ EncodedSequence EncodeProcessed(const ProcessedSequence& processed, const Encode
   }
   out.trim_note = "trim " + id + " stage=" + cut.stage + " reason=" + cut.reason + " kept " +
                   std::to_string(kept) + "/" + std::to_string(processed.pieces.size()) +
-                  " pieces, cut " + io::FormatFixed(frames_cut / fps, 2) + " of " + io::FormatFixed(T / fps, 2) + " s";
+                  " pieces, cut " + io::FormatFixed(frames_cut / fps, 2) + " of " +
+                  io::FormatFixed(T / fps, 2) + " s";
   return out;
 }
 

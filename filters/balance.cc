@@ -170,8 +170,8 @@ BalanceTrace MeasureBalance(const retarget::RobotDescription& robot,
                             double contact_height_m) {
   const int T = traj.frames();
   if (fk.frames() != T) {
-    throw Error("balance: the FK has " + std::to_string(fk.frames()) +
-                " frames, the trajectory " + std::to_string(T));
+    throw Error("balance: the FK has " + std::to_string(fk.frames()) + " frames, the trajectory " +
+                std::to_string(T));
   }
   const CentroidalMotion centroidal = ComputeCentroidalMotion(fk, traj.fps);
   const bool labelled = traj.contacts.rows() == T && traj.contacts.cols() >= 2;

@@ -13,9 +13,8 @@ namespace ikeer::filters {
 
 void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
                            const retarget::CollisionModel* collision,
-                           const retarget::RobotTrajectory& traj,
-                           const retarget::TrajectoryFk& fk, const Eigen::MatrixXd& contacts,
-                           curation::Metrics* m) {
+                           const retarget::RobotTrajectory& traj, const retarget::TrajectoryFk& fk,
+                           const Eigen::MatrixXd& contacts, curation::Metrics* m) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const int T = traj.frames();
   const int F = static_cast<int>(robot.feet.size());
@@ -75,7 +74,8 @@ void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
   (*m)["contact_preservation"] =
       F > 0 ? retarget::ContactPreservation(sole_z, foot_contacts) : kNaN;
   if (T > 0) {
-    const BalanceTrace balance = MeasureBalance(robot, labelled, fk, retarget::kSkatingHeightThreshold);
+    const BalanceTrace balance =
+        MeasureBalance(robot, labelled, fk, retarget::kSkatingHeightThreshold);
     (*m)["zmp_margin_max_m"] = balance.zmp_outside_max();
     (*m)["zmp_unloaded_frac"] = static_cast<double>(balance.unloaded_frames) / T;
     (*m)["zmp_double_support_margin_max_m"] = balance.double_support_zmp_outside_max();

@@ -42,8 +42,7 @@ namespace ikeer::filters {
 // the labels to use when traj.contacts is empty.
 void AddFeasibilityMetrics(const retarget::RobotDescription& robot,
                            const retarget::CollisionModel* collision,
-                           const retarget::RobotTrajectory& traj,
-                           const retarget::TrajectoryFk& fk, const Eigen::MatrixXd& contacts,
-                           curation::Metrics* m);
+                           const retarget::RobotTrajectory& traj, const retarget::TrajectoryFk& fk,
+                           const Eigen::MatrixXd& contacts, curation::Metrics* m);
 
 }  // namespace ikeer::filters

@@ -26,7 +26,6 @@ constexpr int kTreeDepth = 16;
 // FromBoxes refuses boxes that would take more voxels than this (a unit mix-up, mm for m).
 constexpr double kMaxBoxVoxels = 5e7;
 
-
 // The header of a .bt file, parsed the way octomap's AbstractOcTree::readHeader does (first line
 // fixed; then `id`, `size`, `res` and `#` comment lines in any order, up to a `data` line).
 struct BtHeader {
@@ -119,8 +118,9 @@ GroundScene GroundScene::FlatFloor(double height_m) {
 
 GroundScene GroundScene::FromBoxes(const std::vector<Eigen::AlignedBox3d>& solids_W,
                                    double resolution_m) {
-  Check(resolution_m > 0.0 && std::isfinite(resolution_m),
-        "GroundScene::FromBoxes: resolution " + FormatFixed(resolution_m, 6) + " m is not positive");
+  Check(
+      resolution_m > 0.0 && std::isfinite(resolution_m),
+      "GroundScene::FromBoxes: resolution " + FormatFixed(resolution_m, 6) + " m is not positive");
   auto tree = std::make_unique<octomap::OcTree>(resolution_m);
   const float occupied = tree->getClampingThresMaxLog();
   for (size_t b = 0; b < solids_W.size(); ++b) {
@@ -129,8 +129,8 @@ GroundScene GroundScene::FromBoxes(const std::vector<Eigen::AlignedBox3d>& solid
     Check(box.min().allFinite() && box.max().allFinite(), what + " is not finite");
     Check(!box.isEmpty(), what + " is empty (min > max)");
     const double voxels = ((box.sizes() / resolution_m).array() + 2.0).prod();
-    Check(voxels < kMaxBoxVoxels,
-          what + " spans ~" + FormatFixed(voxels, 0) + " voxels at " + FormatFixed(resolution_m) + " m");
+    Check(voxels < kMaxBoxVoxels, what + " spans ~" + FormatFixed(voxels, 0) + " voxels at " +
+                                      FormatFixed(resolution_m) + " m");
     octomap::OcTreeKey lo, hi;
     Check(OctreeKeyChecked(*tree, box.min().x(), box.min().y(), box.min().z(), &lo) &&
               OctreeKeyChecked(*tree, box.max().x(), box.max().y(), box.max().z(), &hi),

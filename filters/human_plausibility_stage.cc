@@ -38,7 +38,6 @@ using curation::Sequence;
 using curation::StageResult;
 namespace sj = retarget::smplx_joint;
 
-
 // First frame (row) with a NaN/inf in `m`, or -1; `column` receives the column.
 int FirstNonFiniteRow(const Eigen::MatrixXd& m, int* column) {
   for (int t = 0; t < m.rows(); ++t) {
@@ -212,11 +211,11 @@ class HumanPlausibilityStage : public curation::Stage {
           std::to_string(T) + " frames, fewer than min_frames = " + std::to_string(min_frames_), m);
     }
     if (std::abs(seq.fps() - expected_fps_) > fps_tolerance_) {
-      return StageResult::Drop("frame_rate_mismatch",
-                               "frame rate " + FormatFixed(seq.fps()) + " fps, expected " +
-                                   FormatFixed(expected_fps_) + " ± " + FormatFixed(fps_tolerance_) +
-                                   " (resample on load with corpus.fps)",
-                               m);
+      return StageResult::Drop(
+          "frame_rate_mismatch",
+          "frame rate " + FormatFixed(seq.fps()) + " fps, expected " + FormatFixed(expected_fps_) +
+              " ± " + FormatFixed(fps_tolerance_) + " (resample on load with corpus.fps)",
+          m);
     }
     m["has_audio"] = seq.has_audio ? 1 : 0;
     std::string note;
@@ -231,11 +230,12 @@ class HumanPlausibilityStage : public curation::Stage {
       const double overlap = duration > 0 ? seq.audio_overlap_s / duration : 0.0;
       m["audio_overlap_frac"] = overlap;
       if (overlap < min_audio_overlap_) {
-        return StageResult::Drop("audio_no_overlap",
-                                 "audio covers " + FormatFixed(seq.audio_overlap_s, 2) + " s of the " +
-                                     FormatFixed(duration, 2) + " s motion (" + FormatFixed(overlap) +
-                                     " < min_audio_overlap = " + FormatFixed(min_audio_overlap_) + ")",
-                                 m);
+        return StageResult::Drop(
+            "audio_no_overlap",
+            "audio covers " + FormatFixed(seq.audio_overlap_s, 2) + " s of the " +
+                FormatFixed(duration, 2) + " s motion (" + FormatFixed(overlap) +
+                " < min_audio_overlap = " + FormatFixed(min_audio_overlap_) + ")",
+            m);
       }
       double sum_sq = 0;
       for (float s : seq.audio.samples) sum_sq += static_cast<double>(s) * s;
@@ -243,9 +243,10 @@ class HumanPlausibilityStage : public curation::Stage {
           seq.audio.samples.empty() ? 0.0 : std::sqrt(sum_sq / seq.audio.samples.size());
       m["audio_rms"] = rms;
       if (rms < min_audio_rms_) {
-        return StageResult::Drop(
-            "audio_silent",
-            "audio RMS " + FormatFixed(rms, 6) + " below min_audio_rms = " + FormatFixed(min_audio_rms_, 6), m);
+        return StageResult::Drop("audio_silent",
+                                 "audio RMS " + FormatFixed(rms, 6) +
+                                     " below min_audio_rms = " + FormatFixed(min_audio_rms_, 6),
+                                 m);
       }
     }
 
@@ -274,8 +275,8 @@ class HumanPlausibilityStage : public curation::Stage {
     if (max_speed > max_root_speed_) {
       return StageResult::Drop("root_teleport",
                                "root moves at " + FormatFixed(max_speed, 2) + " m/s at frame " +
-                                   std::to_string(max_speed_frame) +
-                                   " (> max_root_speed_mps = " + FormatFixed(max_root_speed_, 2) + ")",
+                                   std::to_string(max_speed_frame) + " (> max_root_speed_mps = " +
+                                   FormatFixed(max_root_speed_, 2) + ")",
                                m)
           .WithBadFrames(CloseGaps(curation::RangesOf(fast), one_second));
     }
@@ -407,8 +408,8 @@ class HumanPlausibilityStage : public curation::Stage {
       return StageResult::Drop("floating",
                                "lowest foot joint more than " + FormatFixed(float_height_, 2) +
                                    " m above the ground for " + FormatFixed(float_s, 2) + " s (> " +
-                                   FormatFixed(max_float_s_, 2) + " s; highest " + FormatFixed(float_max) + " m; " +
-                                   scene.Describe() + ")",
+                                   FormatFixed(max_float_s_, 2) + " s; highest " +
+                                   FormatFixed(float_max) + " m; " + scene.Describe() + ")",
                                m)
           .WithBadFrames(RunsLongerThan(airborne, allowed));
     }
@@ -423,9 +424,10 @@ class HumanPlausibilityStage : public curation::Stage {
     m["penetration_max_m"] = pen;
     if (pen > penetration_) {
       return StageResult::Drop("ground_penetration",
-                               "lowest body joint " + FormatFixed(pen) + " m below the ground at frame " +
-                                   std::to_string(pen_frame) + " (> penetration_m = " +
-                                   FormatFixed(penetration_) + "; " + scene.Describe() + ")",
+                               "lowest body joint " + FormatFixed(pen) +
+                                   " m below the ground at frame " + std::to_string(pen_frame) +
+                                   " (> penetration_m = " + FormatFixed(penetration_) + "; " +
+                                   scene.Describe() + ")",
                                m)
           .WithBadFrames(curation::RangesOf(sunk));
     }
@@ -453,11 +455,11 @@ class HumanPlausibilityStage : public curation::Stage {
           for (int i = t + 1 - w; i <= t + 3; ++i) shaky[i] = true;  // Δ³ at i spans i … i+3
         }
       }
-      return StageResult::Drop("root_jerk",
-                               "mean root jerk " + FormatFixed(jerk, 1) +
-                                   " m/s^3 (>= max_root_jerk_mps3 = " + FormatFixed(max_root_jerk_, 1) +
-                                   ")",
-                               m)
+      return StageResult::Drop(
+                 "root_jerk",
+                 "mean root jerk " + FormatFixed(jerk, 1) +
+                     " m/s^3 (>= max_root_jerk_mps3 = " + FormatFixed(max_root_jerk_, 1) + ")",
+                 m)
           .WithBadFrames(curation::RangesOf(shaky));
     }
 
@@ -474,12 +476,13 @@ class HumanPlausibilityStage : public curation::Stage {
     m["pelvis_height_max_m"] = pel_max;
     if (pel_min < min_pelvis_height_ || pel_max > max_pelvis_height_) {
       const bool low = pel_min < min_pelvis_height_;
-      return StageResult::Drop(
-                 "pelvis_height",
-                 "pelvis " + FormatFixed(low ? pel_min : pel_max) + " m above the ground at frame " +
-                     std::to_string(low ? pel_min_frame : pel_max_frame) + ", outside [" +
-                     FormatFixed(min_pelvis_height_, 2) + ", " + FormatFixed(max_pelvis_height_, 2) + "] m",
-                 m)
+      return StageResult::Drop("pelvis_height",
+                               "pelvis " + FormatFixed(low ? pel_min : pel_max) +
+                                   " m above the ground at frame " +
+                                   std::to_string(low ? pel_min_frame : pel_max_frame) +
+                                   ", outside [" + FormatFixed(min_pelvis_height_, 2) + ", " +
+                                   FormatFixed(max_pelvis_height_, 2) + "] m",
+                               m)
           .WithBadFrames(curation::RangesOf(pelvis_out));
     }
     StageResult kept = StageResult::Keep(std::move(m));

@@ -48,10 +48,10 @@ std::optional<CheckDrop> JointLimitCheck::Run(const RobotCheckInput& in,
   if (!(worst > tolerance)) return std::nullopt;
   return CheckDrop{"joint_limits",
                    model.joint(worst_joint).name + " is " + FormatFixed(worst, 4) +
-                       " rad beyond its URDF limits [" + FormatFixed(lower(worst_joint), 4) +
-                       ", " + FormatFixed(upper(worst_joint), 4) + "] at frame " +
-                       std::to_string(worst_frame) + " (> joint_limit_tolerance_rad = " +
-                       FormatFixed(tolerance_rad_, 4) + ")",
+                       " rad beyond its URDF limits [" + FormatFixed(lower(worst_joint), 4) + ", " +
+                       FormatFixed(upper(worst_joint), 4) + "] at frame " +
+                       std::to_string(worst_frame) +
+                       " (> joint_limit_tolerance_rad = " + FormatFixed(tolerance_rad_, 4) + ")",
                    curation::RangesOf(bad)};
 }
 

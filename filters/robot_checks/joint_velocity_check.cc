@@ -52,15 +52,14 @@ std::optional<CheckDrop> JointVelocityCheck::Run(const RobotCheckInput& in,
   (*m)["joint_velocity_max_radps"] = max_speed;
   (*m)["joint_velocity_over_frac"] = over_frac;
   if (!(over_frames > 0 && over_frac > max_fraction_)) return std::nullopt;
-  return CheckDrop{
-      "joint_velocity",
-      model.joint(ratio_joint).name + " moves at " + FormatFixed(max_ratio, 2) + " x " +
-          FormatFixed(limit_scale_, 2) + " x its URDF velocity limit (" +
-          FormatFixed(model.joint(ratio_joint).velocity, 1) + " rad/s) at frame " +
-          std::to_string(ratio_frame) + "; " + std::to_string(over_frames) +
-          " frames over (fraction " + FormatFixed(over_frac, 4) +
-          " > max_velocity_frame_fraction = " + FormatFixed(max_fraction_, 4) + ")",
-      curation::RangesOf(bad)};
+  return CheckDrop{"joint_velocity",
+                   model.joint(ratio_joint).name + " moves at " + FormatFixed(max_ratio, 2) +
+                       " x " + FormatFixed(limit_scale_, 2) + " x its URDF velocity limit (" +
+                       FormatFixed(model.joint(ratio_joint).velocity, 1) + " rad/s) at frame " +
+                       std::to_string(ratio_frame) + "; " + std::to_string(over_frames) +
+                       " frames over (fraction " + FormatFixed(over_frac, 4) +
+                       " > max_velocity_frame_fraction = " + FormatFixed(max_fraction_, 4) + ")",
+                   curation::RangesOf(bad)};
 }
 
 }  // namespace ikeer::filters

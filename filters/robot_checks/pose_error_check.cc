@@ -18,8 +18,8 @@ PoseErrorCheck::PoseErrorCheck(const curation::Params& p, const curation::JobRes
 
 std::optional<CheckDrop> PoseErrorCheck::Run(const RobotCheckInput& in,
                                              curation::Metrics* m) const {
-  const double g_mpjpe = retarget::TrajectoryGlobalMpjpe(in.fk, setup_->map,
-                                                         setup_->metrics().g_mpjpe, in.targets);
+  const double g_mpjpe =
+      retarget::TrajectoryGlobalMpjpe(in.fk, setup_->map, setup_->metrics().g_mpjpe, in.targets);
   (*m)["g_mpjpe_m"] = g_mpjpe;
   if (!(g_mpjpe > max_g_mpjpe_)) return std::nullopt;
   return CheckDrop{"pose_error",

@@ -26,7 +26,7 @@ class ReachCheck : public RobotCheck {
 
  private:
   const double max_unreachable_;
-  std::vector<int> keypoints_;     // keypoint-map indices
+  std::vector<int> keypoints_;      // keypoint-map indices
   std::vector<std::string> names_;  // their names, for the figures
   std::shared_ptr<const ReachabilityMaps> maps_;
 };

@@ -56,8 +56,8 @@ std::optional<CheckDrop> SelfCollisionCheck::Run(const RobotCheckInput& in,
                        collision_->capsule(deepest.capsule_b).link + " interpenetrate by " +
                        FormatFixed(depth_max) + " m at frame " + std::to_string(depth_frame) +
                        "; " + std::to_string(frames) + " frames deeper than " +
-                       FormatFixed(depth_m_) + " m (> self_collision_max_frames = " +
-                       std::to_string(max_frames_) + ")",
+                       FormatFixed(depth_m_) +
+                       " m (> self_collision_max_frames = " + std::to_string(max_frames_) + ")",
                    curation::RangesOf(bad)};
 }
 

@@ -45,7 +45,8 @@ Eigen::MatrixXd UpperBodySignal(const TrajectoryFk& fk, const KeypointMap& map,
     const Eigen::Vector3d p_WR = trajectory.p_WR.row(t).transpose();
     for (size_t i = 0; i < sets.energy.size(); ++i) {
       const Keypoint& kp = map.keypoint(sets.energy[i]);
-      m.block<1, 3>(t, 3 * static_cast<int>(i)) = (fk.Point(t, kp.body, kp.p_BP) - p_WR).transpose();
+      m.block<1, 3>(t, 3 * static_cast<int>(i)) =
+          (fk.Point(t, kp.body, kp.p_BP) - p_WR).transpose();
     }
   }
   return m;

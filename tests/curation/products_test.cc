@@ -86,6 +86,39 @@ TEST_F(ProductsTest, TheMeasuringStagesReadTheSequencesTargets) {
   EXPECT_LT(r.metrics.at("g_mpjpe_m"), 1e-9);
 }
 
+// The trajectory's FK is made once, by the first stage that reads it, and shared: after
+// robot_attributes and retarget_metrics the record holds the one cache object; changing the
+// trajectory makes RobotFk compute a new one, and a trimmed piece carries its slice.
+TEST_F(ProductsTest, TheTrajectoryFkIsMadeOnceAndDroppedWhenTheTrajectoryChanges) {
+  const retarget::RobotModel& model = harness_->resources().robot->model;
+  Sequence seq = *seq_;
+  seq.robot_fk.reset();
+  ASSERT_EQ(harness_->Make("robot_attributes", {"reach_keypoints=[]"})->Process(seq).decision,
+            Decision::kKeep);
+  ASSERT_NE(seq.robot_fk, nullptr);
+  const retarget::TrajectoryFk* first = seq.robot_fk.get();
+  ASSERT_EQ(harness_->Make("retarget_metrics")->Process(seq).decision, Decision::kKeep);
+  EXPECT_EQ(seq.robot_fk.get(), first);
+  EXPECT_EQ(&seq.RobotFk(model), first);
+
+  const Sequence piece = curation::SliceSequence(seq, {40, 90});
+  ASSERT_NE(piece.robot_fk, nullptr);
+  EXPECT_TRUE(piece.robot_fk->Matches(model, piece.robot));
+  EXPECT_EQ(piece.robot_fk->frame(0).X_WB[3].p, first->frame(40).X_WB[3].p);
+
+  seq.robot.q(7, 2) += 0.1;  // a stage changed the trajectory
+  const std::shared_ptr<const retarget::TrajectoryFk> stale = seq.robot_fk;
+  const retarget::TrajectoryFk& fresh = seq.RobotFk(model);
+  EXPECT_NE(&fresh, stale.get());
+  EXPECT_TRUE(fresh.Matches(model, seq.robot));
+  EXPECT_FALSE(stale->Matches(model, seq.robot));
+  retarget::RobotData<double> data(model);
+  retarget::ForwardKinematics(model, Eigen::Vector3d(seq.robot.p_WR.row(7).transpose()),
+                              seq.robot.R_WR[7].normalized().toRotationMatrix(),
+                              Eigen::VectorXd(seq.robot.q.row(7).transpose()), &data);
+  for (int b = 0; b < model.num_bodies(); ++b) EXPECT_EQ(fresh.frame(7).X_WB[b].p, data.X_WB[b].p);
+}
+
 TEST_F(ProductsTest, IkInitTracksTheProductNotItsOwnTargets) {
   Sequence shifted = *seq_;
   const Eigen::Vector3d d(0.10, -0.05, 0.0);

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "common/g1_fixture.h"
 #include "common/run_fixture.h"
 #include "common/stage_harness.h"
 #include "common/test_util.h"
@@ -259,30 +260,10 @@ TEST_F(RobotAttributesTest, ShiftedRootGivesPoseError) {
 // A G1 standing in the zero pose except for both ankle pitches = `lean` (the body tips over
 // flat feet), its soles on z = 0, root moved by `offset_W` on top. The foot stays where it is
 // in the upright pose: X_WR = X_WF(upright) · X_RF(q)⁻¹.
-struct Standing {
-  Eigen::Vector3d p_WR;
-  Eigen::Matrix3d R_WR;
-  Eigen::VectorXd q;
-};
+using testing::Standing;
 Standing StandingG1(const retarget::RobotDescription& g1, double lean,
                     const Eigen::Vector3d& offset_W = Eigen::Vector3d::Zero()) {
-  const retarget::RobotModel& model = g1.model;
-  retarget::RobotData<double> data(model);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.num_q());
-  retarget::ForwardKinematics(model, Eigen::Vector3d::Zero().eval(),
-                              Eigen::Matrix3d::Identity().eval(), zero, &data);
-  double sole = 0;
-  for (int p : g1.foot("left").contact_points) sole = std::min(sole, data.p_WP[p].z());
-  const int foot = g1.foot("left").frame;
-  retarget::Pose<double> X_WF = retarget::FramePose(model, data, foot);
-  X_WF.p.z() -= sole;  // the upright foot, sole on the floor
-  Eigen::VectorXd q = zero;
-  q(model.JointIndex("left_ankle_pitch_joint")) = lean;
-  q(model.JointIndex("right_ankle_pitch_joint")) = lean;
-  retarget::ForwardKinematics(model, Eigen::Vector3d::Zero().eval(),
-                              Eigen::Matrix3d::Identity().eval(), q, &data);
-  const retarget::Pose<double> X_WR = X_WF * retarget::FramePose(model, data, foot).inverse();
-  return {X_WR.p + offset_W, X_WR.R, q};
+  return testing::StandingPose(g1, lean, offset_W);
 }
 
 void SetFrame(Sequence* seq, int t, const Standing& s) {
