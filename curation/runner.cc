@@ -19,11 +19,15 @@
 #include "curation/fault_injection.h"
 #include "curation/job_config.h"
 #include "curation/ledger.h"
+#include "curation/ordered_parallel.h"
 #include "curation/progress.h"
 #include "curation/run_layout.h"
+#include "curation/run_log.h"
 #include "curation/run_outputs.h"
 #include "curation/sample_encoder.h"
+#include "curation/sequence_processor.h"
 #include "curation/shard_writer.h"
+#include "curation/task_committer.h"
 #include "io/atomic_file.h"
 #include "io/hash.h"
 #include "retarget/robot_description.h"
@@ -33,33 +37,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-std::string UtcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-// The run log: timestamped lines in OUT/logs/task-NNN.log (appended across resumes).
-class RunLog {
- public:
-  explicit RunLog(const fs::path& path) {
-    fs::create_directories(path.parent_path());
-    out_.open(path, std::ios::app);
-  }
-  void Line(const std::string& text) {
-    std::lock_guard<std::mutex> lock(mu_);
-    out_ << UtcNow() << " " << text << "\n";
-    out_.flush();
-  }
-
- private:
-  std::mutex mu_;
-  std::ofstream out_;
-};
 
 // Flattens nested JSON into "a.b[2].c" -> value, to say what changed between two configs.
 void Flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
@@ -152,151 +129,26 @@ void ClearTask(const RunLayout& layout, int task) {
   }
 }
 
-// One finished sequence waiting in the reorder window.
-struct Finished {
-  io::SequenceRef ref;
-  EncodedSequence encoded;
-  json trace;
-  int64_t frames = 0;
-};
-
-// One stage run in the ledger's trace (what stats.json counts): `decision` is keep/drop/fail,
-// or "trim" for a drop the trim policy turned into a cut.
-json TraceEntry(const StageOutcome& o, const char* decision) {
-  json t = {{"stage", o.stage}, {"decision", decision}, {"seconds", o.seconds}};
-  if (!o.reason.empty()) t["reason"] = o.reason;
-  return t;
+// One sequence through the stages and the encoder. Encoding a broken record must not take the
+// job down: it is recorded as a failure of that sequence.
+FinishedSequence ProcessAndEncode(const io::SequenceRef& ref, SequenceProcessor& processor,
+                                  const EncodeContext& ectx) {
+  FinishedSequence f;
+  f.ref = ref;
+  Sequence seq;
+  seq.ref = ref;
+  ProcessedSequence processed = processor.Run(std::move(seq), &f.trace);
+  f.frames = processed.source_frames;
+  try {
+    f.encoded = EncodeProcessed(processed, ectx);
+  } catch (const std::exception& e) {
+    Sequence& s = processed.pieces.front();
+    if (processed.trimmed()) s.outcomes.resize(processed.shared_outcomes);
+    s.outcomes.push_back({"encode", Decision::kFail, "encode_error", e.what(), {}, 0});
+    f.encoded = EncodeSequence(s, ectx);
+  }
+  return f;
 }
-
-// Runs one sequence through one worker's stage instances, applying the job's trim policy: a
-// Drop that names bad frames cuts the (piece of the) record at them (margin, shortest piece),
-// and the same stage, then the rest, runs on each clean piece as a record of its own
-// (SliceSequence). Pieces are processed depth-first in time order, so the result and the trace
-// do not depend on the thread.
-class SequenceProcessor {
- public:
-  SequenceProcessor(const JobConfig& job, const std::vector<std::unique_ptr<Stage>>& stages)
-      : job_(job), stages_(stages) {}
-
-  ProcessedSequence Run(Sequence seq, json* trace) {
-    ProcessedSequence out;
-    *trace = json::array();
-    RunFrom(std::move(seq), 0, 0, &out, trace);
-    return out;
-  }
-
- private:
-  StageOutcome RunStage(size_t k, Sequence& seq, std::vector<FrameRange>* bad) {
-    StageOutcome o;
-    o.stage = job_.stages[k].id;
-    const auto t0 = std::chrono::steady_clock::now();
-    StageResult r;
-    try {
-      r = stages_[k]->Process(seq);
-    } catch (const Error& e) {
-      r = StageResult::Fail("error", e.what());
-    } catch (const std::exception& e) {
-      r = StageResult::Fail("internal_error", std::string("unexpected: ") + e.what());
-    }
-    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    o.decision = r.decision;
-    o.reason = std::move(r.reason);
-    o.details = std::move(r.details);
-    o.metrics = std::move(r.metrics);
-    *bad = std::move(r.bad_frames);
-    return o;
-  }
-
-  // Stages k... on `seq`; its final record (or, when cut, its pieces') goes to out->pieces.
-  void RunFrom(Sequence seq, size_t k, int depth, ProcessedSequence* out, json* trace) {
-    for (; k < stages_.size(); ++k) {
-      std::vector<FrameRange> bad;
-      StageOutcome o = RunStage(k, seq, &bad);
-      if (o.decision == Decision::kDrop && job_.trim.enabled() && !bad.empty() &&
-          Cut(seq, k, depth, &o, bad, out, trace)) {
-        return;
-      }
-      trace->push_back(TraceEntry(o, DecisionName(o.decision)));
-      const bool stop = o.decision != Decision::kKeep;
-      seq.outcomes.push_back(std::move(o));
-      if (stop) break;
-    }
-    if (depth == 0) out->source_frames = seq.frames();
-    out->pieces.push_back(std::move(seq));
-  }
-
-  // Cuts `seq` at the frames stage k blamed and runs the clean pieces on from stage k. Returns
-  // false when nothing is kept (the drop stands; the attempt is recorded) or, turning *o into a
-  // failure, when the record cannot be sliced.
-  bool Cut(Sequence& seq, size_t k, int depth, StageOutcome* o, std::vector<FrameRange> bad,
-           ProcessedSequence* out, json* trace) {
-    const int T = seq.frames();
-    std::sort(bad.begin(), bad.end(),
-              [](const FrameRange& a, const FrameRange& b) { return a.begin < b.begin; });
-    std::vector<FrameRange> blamed;  // clipped to the record, merged
-    for (const FrameRange& r : bad) {
-      const FrameRange c{std::max(0, r.begin), std::min(T, r.end)};
-      if (c.end <= c.begin) continue;
-      if (!blamed.empty() && c.begin <= blamed.back().end) {
-        blamed.back().end = std::max(blamed.back().end, c.end);
-      } else {
-        blamed.push_back(c);
-      }
-    }
-    if (blamed.empty()) return false;  // no frame of this record: a plain drop
-
-    const int offset = seq.frame_offset;
-    auto source = [offset](std::vector<FrameRange> ranges) {
-      for (FrameRange& r : ranges) r = {r.begin + offset, r.end + offset};
-      return ranges;
-    };
-    TrimCut cut;
-    cut.stage = o->stage;
-    cut.reason = o->reason;
-    cut.details = o->details;
-    cut.metrics = o->metrics;
-    cut.seconds = o->seconds;
-    cut.depth = depth;
-    cut.span = {offset, offset + T};
-    cut.bad = source(blamed);
-    if (depth >= job_.trim.max_depth) {
-      cut.note = "trim.max_depth " + std::to_string(job_.trim.max_depth) +
-                 " reached: the piece is dropped";
-      out->cuts.push_back(std::move(cut));
-      return false;
-    }
-    const double fps = seq.fps();
-    const int min_frames = job_.trim.MinPieceFrames(fps);
-    const std::vector<FrameRange> pieces =
-        CleanPieces(Dilate(blamed, job_.trim.MarginFrames(fps), T), T, min_frames);
-    if (pieces.empty()) {
-      cut.note = "no clean piece of at least " + std::to_string(min_frames) +
-                 " frames (trim.min_piece_s) is left: dropped";
-      out->cuts.push_back(std::move(cut));
-      return false;
-    }
-    std::vector<Sequence> children;
-    try {
-      for (const FrameRange& p : pieces) children.push_back(SliceSequence(seq, p));
-    } catch (const Error& e) {
-      *o = {o->stage, Decision::kFail, "trim_error", e.what(), o->metrics, o->seconds};
-      return false;
-    }
-    cut.pieces = source(pieces);
-    out->cuts.push_back(std::move(cut));
-    if (depth == 0) {
-      out->source_frames = T;
-      out->shared_outcomes = seq.outcomes.size();
-    }
-    trace->push_back(TraceEntry(*o, "trim"));
-    seq = Sequence();  // the pieces hold what is still needed
-    for (Sequence& child : children) RunFrom(std::move(child), k, depth + 1, out, trace);
-    return true;
-  }
-
-  const JobConfig& job_;
-  const std::vector<std::unique_ptr<Stage>>& stages_;
-};
 
 }  // namespace
 
@@ -412,160 +264,30 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   threads = std::max(1, std::min<int>(threads, std::max<size_t>(1, todo.size())));
   Eigen::setNbThreads(1);  // parallelism is across sequences; each worker is single-threaded
 
-  ShardLimits limits;
-  limits.max_bytes = static_cast<uint64_t>(job.output.shard_max_bytes);
-  limits.max_samples = job.output.shard_max_samples;
-  std::map<std::string, std::unique_ptr<ShardWriter>> writers;
-  // Kept sequences whose samples sit in a shard that is not finished yet: key -> waiting row.
-  std::map<std::string, KeptSequence> waiting;
-  std::map<std::string, std::string> waiting_id_of_key;
-
   Progress progress(
       Progress::ParseMode(options.progress.empty() ? job.run.progress : options.progress),
       summary.selected, summary.already_done);
-  int64_t done = 0, frames_done = 0, kept = 0, dropped = 0, failed = 0;
-
-  auto commit_finished_shard = [&](const FinishedShard& shard) {
-    FaultPoint("shard_renamed");
-    std::vector<KeptSequence> rows;
-    for (const std::string& key : shard.keys) {
-      auto it = waiting.find(key);
-      if (it == waiting.end()) continue;
-      json payload = json::parse(it->second.row_json);
-      SetSampleShards(&payload["row"], shard.name);  // a sequence's samples share one shard
-      it->second.row_json = payload.dump();
-      rows.push_back(std::move(it->second));
-      waiting.erase(it);
-    }
-    ledger.CommitKept(shard.name, rows);
-    FaultPoint("kept_committed");
-  };
-
-  auto commit = [&](Finished& f) {
-    if (!f.encoded.trim_note.empty()) log.Line(f.encoded.trim_note);
-    const std::string report_path = layout.report(f.ref.id).string();
-    if (job.output.reports) io::WriteFileAtomically(report_path, f.encoded.report.dump(1) + "\n");
-    for (const auto& [name, bytes] : f.encoded.side_files) {
-      io::WriteFileAtomically(layout.root / name, bytes);
-    }
-    const Decision d = f.encoded.decision;
-    if (d == Decision::kKeep) {
-      ++kept;
-      KeptSequence row{f.ref.id, LedgerPayload(f.encoded.row, f.trace).dump(), f.frames};
-      if (f.encoded.samples.empty()) {
-        ledger.CommitKept("", {row});
-      } else {
-        auto& writer = writers[f.ref.split];
-        if (!writer) {
-          writer = std::make_unique<ShardWriter>(
-              layout.shards_dir(), f.ref.split, task,
-              ShardWriter::NextShardIndex(layout.shards_dir(), f.ref.split, task), limits);
-        }
-        const std::string last_key = f.encoded.samples.back().key;
-        waiting.emplace(last_key, std::move(row));
-        // All pieces of a sequence go into one shard, so its ledger commit is one step.
-        for (const FinishedShard& s : writer->AddGroup(f.encoded.samples)) {
-          commit_finished_shard(s);
-        }
-        FaultPoint("sample_added");
-      }
-    } else {
-      d == Decision::kDrop ? ++dropped : ++failed;
-      RejectedSequence row;
-      row.id = f.ref.id;
-      row.state = d == Decision::kDrop ? SequenceState::kDropped : SequenceState::kFailed;
-      row.stage = f.encoded.row.value("stage", "");
-      row.reason = f.encoded.row.value("reason", "");
-      if (row.reason.empty()) row.reason = "unspecified";
-      row.message = f.encoded.row.value("details", "");
-      row.row_json = LedgerPayload(f.encoded.row, f.trace).dump();
-      row.frames = f.frames;
-      ledger.CommitRejected(row);
-      FaultPoint("rejected_committed");
-      log.Line(std::string(d == Decision::kDrop ? "drop " : "FAIL ") + f.ref.id +
-               " stage=" + row.stage + " reason=" + row.reason + " " + row.message);
-    }
-    ++done;
-    frames_done += f.frames;
-    progress.Update(done, frames_done, kept, dropped, failed);
-  };
-
-  std::mutex mu;
-  std::condition_variable cv;
-  size_t next_fetch = 0, next_commit = 0;
-  std::map<size_t, Finished> ready;
-  const size_t window = 2 * static_cast<size_t>(threads) + 2;
-  std::exception_ptr error;
-  bool stop = false;
-  const size_t n = todo.size();
+  TaskCommitter committer(layout, task, job, &ledger, &log, &progress);
   const int64_t stop_after = options.stop_after;
-
-#pragma omp parallel num_threads(threads)
-  {
-    std::vector<std::unique_ptr<Stage>> stages;
-    try {
-      for (const StageConfig& sc : job.stages) {
-        stages.push_back(registry->Find(sc.stage)->create(sc.params, resources));
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      stop = true;
-      cv.notify_all();
+  // Each worker: its own stage instances (stages are per thread by contract) and processor.
+  const auto make_worker = [&] {
+    auto stages = std::make_shared<std::vector<std::unique_ptr<Stage>>>();
+    for (const StageConfig& sc : job.stages) {
+      stages->push_back(registry->Find(sc.stage)->create(sc.params, resources));
     }
-    SequenceProcessor processor(job, stages);
-    while (true) {
-      size_t i;
-      {
-        std::unique_lock<std::mutex> lock(mu);
-        cv.wait(lock, [&] { return stop || next_fetch >= n || next_fetch < next_commit + window; });
-        if (stop || next_fetch >= n) break;
-        i = next_fetch++;
-      }
-      Finished f;
-      f.ref = todo[i];
-      {
-        Sequence seq;
-        seq.ref = todo[i];
-        ProcessedSequence processed = processor.Run(std::move(seq), &f.trace);
-        f.frames = processed.source_frames;
-        try {
-          f.encoded = EncodeProcessed(processed, ectx);
-        } catch (const std::exception& e) {
-          // Encoding a broken record must not take the job down: record it as a failure.
-          Sequence& s = processed.pieces.front();
-          if (processed.trimmed()) s.outcomes.resize(processed.shared_outcomes);
-          s.outcomes.push_back({"encode", Decision::kFail, "encode_error", e.what(), {}, 0});
-          f.encoded = EncodeSequence(s, ectx);
-        }
-      }
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        ready.emplace(i, std::move(f));
-        try {
-          while (!stop && !ready.empty() && ready.begin()->first == next_commit) {
-            auto node = ready.extract(ready.begin());
-            commit(node.mapped());
-            ++next_commit;
-            if (stop_after > 0 && static_cast<int64_t>(next_commit) >= stop_after) stop = true;
-          }
-        } catch (...) {
-          if (!error) error = std::current_exception();
-          stop = true;
-        }
-        cv.notify_all();
-      }
-    }
-  }
-  if (error) std::rethrow_exception(error);
-
+    return [&, stages, processor = SequenceProcessor(job, *stages)](size_t i) mutable {
+      return ProcessAndEncode(todo[i], processor, ectx);
+    };
+  };
+  const size_t committed = OrderedParallel<FinishedSequence>(
+      todo.size(), threads, 2 * static_cast<size_t>(threads) + 2, make_worker,
+      [&](FinishedSequence& f) {
+        committer.Commit(f);
+        return !(stop_after > 0 && static_cast<int64_t>(committer.done()) >= stop_after);
+      });
   const bool simulated_kill =
-      stop_after > 0 && static_cast<int64_t>(next_commit) >= stop_after && next_commit < n;
-  if (!simulated_kill) {
-    for (auto& [split, writer] : writers) {
-      if (auto s = writer->FinishShard()) commit_finished_shard(*s);
-    }
-  }
+      stop_after > 0 && static_cast<int64_t>(committed) >= stop_after && committed < todo.size();
+  if (!simulated_kill) committer.FinishShards();
   progress.Finish();
 
   // ---- listings --------------------------------------------------------------------------
@@ -575,17 +297,17 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   summary.dropped = st.dropped;
   summary.failed = st.failed;
   summary.pending = st.pending;
-  summary.processed = done;
-  summary.frames = frames_done;
+  summary.processed = committer.done();
+  summary.frames = committer.frames();
   if (options.num_tasks == 1 && st.pending == 0) {
     MergeRun(layout, 1);
     summary.merged = true;
   }
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  log.Line("end processed=" + std::to_string(done) + " kept=" + std::to_string(st.kept) +
-           " dropped=" + std::to_string(st.dropped) + " failed=" + std::to_string(st.failed) +
-           " pending=" + std::to_string(st.pending));
+  log.Line("end processed=" + std::to_string(committer.done()) +
+           " kept=" + std::to_string(st.kept) + " dropped=" + std::to_string(st.dropped) +
+           " failed=" + std::to_string(st.failed) + " pending=" + std::to_string(st.pending));
   return summary;
 }
 
