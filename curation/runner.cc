@@ -5,18 +5,13 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
-#include <ctime>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <set>
 
 #include "curation/core/diagnostics.h"
-#include "curation/core/frame_ranges.h"
-#include "curation/fault_injection.h"
 #include "curation/job_config.h"
 #include "curation/ledger.h"
 #include "curation/ordered_parallel.h"
@@ -129,6 +124,74 @@ void ClearTask(const RunLayout& layout, int task) {
   }
 }
 
+// The task's ledger (created, or reopened on a resume), which must belong to `config_hash`.
+std::unique_ptr<Ledger> OpenTaskLedger(const RunLayout& layout, int task, int num_tasks,
+                                       const std::string& config_hash) {
+  fs::create_directories(layout.ledger_dir());
+  LedgerOptions ledger_options;
+  ledger_options.expect_existing = layout.HasCommittedOutputs(task);
+  auto ledger = std::make_unique<Ledger>(layout.ledger(task), ledger_options);
+  if (auto h = ledger->GetMeta("config_hash"); h && *h != config_hash) {
+    throw ConfigError({{layout.ledger(task).string(), 0, "",
+                        "ledger belongs to another config (hash " + *h + "); use --restart"}});
+  }
+  ledger->SetMeta("config_hash", config_hash);
+  ledger->SetMeta("task", std::to_string(task));
+  ledger->SetMeta("num_tasks", std::to_string(num_tasks));
+  return ledger;
+}
+
+// Registers the task's sequences (`refs`) in the ledger, requeues the failed ones when asked,
+// removes what a killed run left (temporary and orphan shards, export temporaries) and returns
+// the sequences still to process, in corpus order.
+std::vector<io::SequenceRef> RegisterAndClean(const RunLayout& layout, int task,
+                                              const std::vector<io::SequenceRef>& refs,
+                                              bool retry_failed, Ledger* ledger) {
+  {
+    std::vector<PendingSequence> pending;
+    for (const auto& r : refs) pending.push_back({r.id, r.split});
+    ledger->RegisterPending(pending);
+  }
+  if (retry_failed) ledger->RequeueFailed();
+  std::set<std::string> splits;
+  for (const auto& r : refs) splits.insert(r.split);
+  const std::set<std::string> committed_shards = ledger->KeptShards();
+  fs::create_directories(layout.shards_dir());
+  for (const std::string& split : splits) {
+    ShardWriter::RemoveStaleTemporaries(layout.shards_dir(), split, task);
+    ShardWriter::RemoveOrphanShards(layout.shards_dir(), split, task, committed_shards);
+  }
+  std::vector<io::SequenceRef> todo;
+  const std::vector<std::string> pending_ids = ledger->Pending();
+  const std::set<std::string> pending(pending_ids.begin(), pending_ids.end());
+  for (const auto& r : refs) {
+    if (pending.count(r.id)) todo.push_back(r);
+  }
+  RemoveStaleExportTemporaries(layout.root, pending_ids);
+  return todo;
+}
+
+// What the encoder needs of the job: identities (hashes, robot, joints), the corpus root for
+// relative paths, and the output options.
+EncodeContext MakeEncodeContext(const OpenedJob& opened, const std::string& config_hash) {
+  const JobConfig& job = opened.config;
+  const JobResources& resources = opened.resources;
+  EncodeContext ectx;
+  ectx.config_hash = config_hash;
+  ectx.robot_hash = resources.robot_hash;
+  if (resources.robot) {
+    ectx.robot_name = resources.robot->name;
+    ectx.joint_names = resources.robot->joint_names;
+  }
+  ectx.corpus_root = opened.corpus->root();
+  ectx.write_audio = job.output.write_audio;
+  ectx.robot = resources.robot.get();
+  ectx.exports = MakeExportSettings(job.output.exports, job.output.gmr_export,
+                                    job.output.tracking_fps, ectx.robot);
+
+  return ectx;
+}
+
 // One sequence through the stages and the encoder. Encoding a broken record must not take the
 // job down: it is recorded as a failure of that sequence.
 FinishedSequence ProcessAndEncode(const io::SequenceRef& ref, SequenceProcessor& processor,
@@ -197,41 +260,10 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   if (options.restart) ClearTask(layout, task);
   CheckOrWriteRunJson(layout, run_info, options.restart);
 
-  fs::create_directories(layout.ledger_dir());
-  LedgerOptions ledger_options;
-  ledger_options.expect_existing = layout.HasCommittedOutputs(task);
-  Ledger ledger(layout.ledger(task), ledger_options);
-  if (auto h = ledger.GetMeta("config_hash"); h && *h != config_hash) {
-    throw ConfigError({{layout.ledger(task).string(), 0, "",
-                        "ledger belongs to another config (hash " + *h + "); use --restart"}});
-  }
-  ledger.SetMeta("config_hash", config_hash);
-  ledger.SetMeta("task", std::to_string(task));
-  ledger.SetMeta("num_tasks", std::to_string(options.num_tasks));
-  {
-    std::vector<PendingSequence> pending;
-    for (const auto& r : refs) pending.push_back({r.id, r.split});
-    ledger.RegisterPending(pending);
-  }
-  if (options.retry_failed) ledger.RequeueFailed();
-  std::set<std::string> splits;
-  for (const auto& r : refs) splits.insert(r.split);
-  const std::set<std::string> committed_shards = ledger.KeptShards();
-  fs::create_directories(layout.shards_dir());
-  for (const std::string& split : splits) {
-    ShardWriter::RemoveStaleTemporaries(layout.shards_dir(), split, task);
-    ShardWriter::RemoveOrphanShards(layout.shards_dir(), split, task, committed_shards);
-  }
-
-  std::vector<io::SequenceRef> todo;
-  {
-    const std::vector<std::string> pending_ids = ledger.Pending();
-    const std::set<std::string> pending(pending_ids.begin(), pending_ids.end());
-    for (const auto& r : refs) {
-      if (pending.count(r.id)) todo.push_back(r);
-    }
-  }
-  RemoveStaleExportTemporaries(layout.root, ledger.Pending());
+  const std::unique_ptr<Ledger> ledger =
+      OpenTaskLedger(layout, task, options.num_tasks, config_hash);
+  const std::vector<io::SequenceRef> todo =
+      RegisterAndClean(layout, task, refs, options.retry_failed, ledger.get());
 
   RunSummary summary;
   summary.out_dir = out;
@@ -246,18 +278,7 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
            " selected=" + std::to_string(refs.size()) + " todo=" + std::to_string(todo.size()));
 
   // ---- process in parallel, commit in order ----------------------------------------------
-  EncodeContext ectx;
-  ectx.config_hash = config_hash;
-  ectx.robot_hash = resources.robot_hash;
-  if (resources.robot) {
-    ectx.robot_name = resources.robot->name;
-    ectx.joint_names = resources.robot->joint_names;
-  }
-  ectx.corpus_root = opened.corpus->root();
-  ectx.write_audio = job.output.write_audio;
-  ectx.robot = resources.robot.get();
-  ectx.exports = MakeExportSettings(job.output.exports, job.output.gmr_export,
-                                    job.output.tracking_fps, ectx.robot);
+  const EncodeContext ectx = MakeEncodeContext(opened, config_hash);
 
   int threads = options.threads >= 0 ? options.threads : static_cast<int>(job.run.threads);
   if (threads <= 0) threads = omp_get_num_procs();
@@ -267,7 +288,7 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   Progress progress(
       Progress::ParseMode(options.progress.empty() ? job.run.progress : options.progress),
       summary.selected, summary.already_done);
-  TaskCommitter committer(layout, task, job, &ledger, &log, &progress);
+  TaskCommitter committer(layout, task, job, ledger.get(), &log, &progress);
   const int64_t stop_after = options.stop_after;
   // Each worker: its own stage instances (stages are per thread by contract) and processor.
   const auto make_worker = [&] {
@@ -291,7 +312,7 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
   progress.Finish();
 
   // ---- listings --------------------------------------------------------------------------
-  WriteTaskOutputs(layout, ledger, task);
+  WriteTaskOutputs(layout, *ledger, task);
   TaskStatus st = ReadTaskStatus(layout, task);
   summary.kept = st.kept;
   summary.dropped = st.dropped;

@@ -3,8 +3,8 @@
 // hand-derived value: a joint pushed 0.05 rad past its URDF limit on three frames, a one-frame
 // step at 1.5x a joint's speed limit, the left hand driven into the chest (the pose
 // collision_model_test derives), targets shifted rigidly by 0.2 m (G_MPJPE = 0.2 exactly), soles
-// sliding on the floor at 0.5 m/s, a wrist target 10 m away on four frames, and a body leaning so far over its
-// toes that its CoM leaves the support polygon by (CoM x − toe x).
+// sliding on the floor at 0.5 m/s, a wrist target 10 m away on four frames, and a body leaning so
+// far over its toes that its CoM leaves the support polygon by (CoM x − toe x).
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -156,7 +156,8 @@ TEST(RobotChecks, JointLimitsBlameTheFramesBeyondTolerance) {
   const int j = model.JointIndex("left_elbow_joint");
   for (int t = 5; t < 8; ++t) m.traj.q(t, j) = model.joint(j).upper + 0.05;
   Metrics fig;
-  const std::optional<CheckDrop> drop = RunCheck(JointLimitCheck(ParamsOf<JointLimitCheck>()), m, &fig);
+  const std::optional<CheckDrop> drop =
+      RunCheck(JointLimitCheck(ParamsOf<JointLimitCheck>()), m, &fig);
   ASSERT_TRUE(drop.has_value());
   EXPECT_EQ(drop->reason, "joint_limits");
   EXPECT_NE(drop->details.find("left_elbow_joint is 0.0500 rad beyond"), std::string::npos)
@@ -166,8 +167,8 @@ TEST(RobotChecks, JointLimitsBlameTheFramesBeyondTolerance) {
   EXPECT_NEAR(fig.at("joint_violation_frames"), 3.0 / kT, 1e-12);
   // Within a 0.06 rad tolerance: measured the same, not a drop.
   Metrics loose;
-  EXPECT_FALSE(RunCheck(JointLimitCheck(ParamsOf<JointLimitCheck>("joint_limit_tolerance_rad: 0.06")),
-                        m, &loose));
+  EXPECT_FALSE(RunCheck(
+      JointLimitCheck(ParamsOf<JointLimitCheck>("joint_limit_tolerance_rad: 0.06")), m, &loose));
   EXPECT_EQ(loose.at("joint_violation_max_rad"), fig.at("joint_violation_max_rad"));
 }
 
@@ -189,11 +190,11 @@ TEST(RobotChecks, JointSpeedBlamesBothStepsOfAOneFrameJump) {
   EXPECT_NEAR(fig.at("joint_velocity_over_frac"), 2.0 / (kT - 1), 1e-12);
   // Allowed on up to 10 % of the steps (2 / 29 = 6.9 %), or at twice the limit: kept.
   Metrics f2, f3;
-  EXPECT_FALSE(RunCheck(
-      JointVelocityCheck(ParamsOf<JointVelocityCheck>("max_velocity_frame_fraction: 0.1")), m,
-      &f2));
   EXPECT_FALSE(
-      RunCheck(JointVelocityCheck(ParamsOf<JointVelocityCheck>("velocity_limit_scale: 2")), m, &f3));
+      RunCheck(JointVelocityCheck(ParamsOf<JointVelocityCheck>("max_velocity_frame_fraction: 0.1")),
+               m, &f2));
+  EXPECT_FALSE(RunCheck(JointVelocityCheck(ParamsOf<JointVelocityCheck>("velocity_limit_scale: 2")),
+                        m, &f3));
   EXPECT_NEAR(f3.at("joint_velocity_max_ratio"), 0.75, 1e-9);
 }
 
@@ -230,14 +231,15 @@ TEST(RobotChecks, PoseErrorOfARigidlyShiftedTargetIsTheShift) {
   m.TargetsOnTheRobot(Eigen::Vector3d(0.12, -0.16, 0.0));  // |shift| = 0.2 m
   const curation::JobResources& r = Harness().resources();
   Metrics fig;
-  const std::optional<CheckDrop> drop = RunCheck(PoseErrorCheck(ParamsOf<PoseErrorCheck>(), r), m, &fig);
+  const std::optional<CheckDrop> drop =
+      RunCheck(PoseErrorCheck(ParamsOf<PoseErrorCheck>(), r), m, &fig);
   ASSERT_TRUE(drop.has_value());
   EXPECT_EQ(drop->reason, "pose_error");
   EXPECT_TRUE(drop->bad_frames.empty());  // the whole motion
   EXPECT_NEAR(fig.at("g_mpjpe_m"), 0.2, 1e-12);
   Metrics loose;
-  EXPECT_FALSE(RunCheck(PoseErrorCheck(ParamsOf<PoseErrorCheck>("max_g_mpjpe_m: 0.25"), r), m,
-                        &loose));
+  EXPECT_FALSE(
+      RunCheck(PoseErrorCheck(ParamsOf<PoseErrorCheck>("max_g_mpjpe_m: 0.25"), r), m, &loose));
 }
 
 TEST(RobotChecks, SkatingIsTheSpeedOfTheSolesOnTheFloor) {
@@ -246,7 +248,8 @@ TEST(RobotChecks, SkatingIsTheSpeedOfTheSolesOnTheFloor) {
     m.SetFrame(t, testing::StandingPose(Robot(), 0.0, Eigen::Vector3d(0.5 * t / kFps, 0, 0)));
   }
   Metrics fig;
-  const std::optional<CheckDrop> drop = RunCheck(SkatingCheck(ParamsOf<SkatingCheck>(), Robot()), m, &fig);
+  const std::optional<CheckDrop> drop =
+      RunCheck(SkatingCheck(ParamsOf<SkatingCheck>(), Robot()), m, &fig);
   ASSERT_TRUE(drop.has_value());
   EXPECT_EQ(drop->reason, "skating");
   EXPECT_NEAR(fig.at("skating_mps"), 0.5, 1e-9);
@@ -272,10 +275,9 @@ TEST(RobotChecks, ReachBlamesTheFramesWithAWristTargetFarAway) {
   r.cache_dir = (scratch.path() / "cache").string();
   r.robot_hash = "robot_checks_test";
   // Targets on the robot's own wrists are reachable within a leaf and a tolerance.
-  const ReachCheck check(
-      ParamsOf<ReachCheck>("{reach_samples: 20000, reach_resolution_m: 0.05, "
-                           "reach_tolerance_m: 0.1}"),
-      r);
+  const ReachCheck check(ParamsOf<ReachCheck>("{reach_samples: 20000, reach_resolution_m: 0.05, "
+                                              "reach_tolerance_m: 0.1}"),
+                         r);
   Metrics fig;
   const std::optional<CheckDrop> drop = RunCheck(check, m, &fig);
   ASSERT_TRUE(drop.has_value());
@@ -306,8 +308,8 @@ TEST(RobotChecks, BalanceLeaningOverTheToesIsTheCoMsDistancePastTheToes) {
   const double outside = retarget::CenterOfMass(model, leaning).x() - x_toe;
   ASSERT_GT(outside, 0.1);
   Metrics fig;
-  const BalanceCheck check(
-      ParamsOf<BalanceCheck>("{balance_model: static, balance_margin_m: 0.05, balance_min_s: 0.5}"));
+  const BalanceCheck check(ParamsOf<BalanceCheck>(
+      "{balance_model: static, balance_margin_m: 0.05, balance_min_s: 0.5}"));
   const std::optional<CheckDrop> drop = RunCheck(check, m, &fig);
   ASSERT_TRUE(drop.has_value());
   EXPECT_EQ(drop->reason, "balance");
