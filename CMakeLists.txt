@@ -84,20 +84,29 @@ function(ikeer_add_module name)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# Dependencies point one way:
-#   io  <-  retarget (kinematics, human model, IK, losses)
-#       <-  curation/core (Stage, Sequence record, declared parameters, registries, plug-ins)
-#       <-  stages: retarget/stages, filters, curation/stages (concrete stages; never seen by
-#           the engine except through the registry)
-#       <-  curation (the engine: config, graph, runner, ledger, shards, reports)
-#       <-  tools (the ikeer executable), tests.
+# The modules, lowest first. Each DEPS names exactly the modules whose headers the module's own
+# sources include, and only modules declared above it: dependencies point one way.
+#   io                 readers and writers of the formats (motion, audio, npy/npz, tar, YAML)
+#   retarget           kinematics, human model, IK, losses' maths, metrics
+#   curation/core      the Stage API: Stage, Sequence record, declared parameters, registries,
+#                      plug-ins
+#   stages             the concrete stages (retarget/stages, filters, curation/stages); never
+#                      seen by the engine except through the registry
+#   curation           the engine: config, OpenJob, graph, runner, ledger, shards, reports
+#   curation/builtins  where the built-in stages, losses and corpus formats are wired into the
+#                      engine's registries (the one module that knows both engine and stages)
+#   tools (the ikeer executable), tests: above all of them.
+# tests/layers/layering_test.py reads these calls and fails on any include that does not follow
+# them (and on a DEPS entry no source uses).
 ikeer_add_module(ikeer_io DIRS io)
 ikeer_add_module(ikeer_retarget DIRS retarget EXCLUDE retarget/stages DEPS ikeer_io)
 ikeer_add_module(ikeer_curation_core DIRS curation/core DEPS ikeer_retarget ikeer_io)
 ikeer_add_module(ikeer_stages DIRS retarget/stages filters curation/stages
                  DEPS ikeer_curation_core ikeer_retarget ikeer_io)
-ikeer_add_module(ikeer_curation DIRS curation EXCLUDE curation/core curation/stages
-                 DEPS ikeer_curation_core ikeer_io)
+ikeer_add_module(ikeer_curation DIRS curation EXCLUDE curation/core curation/stages curation/builtins
+                 DEPS ikeer_curation_core ikeer_retarget ikeer_io)
+ikeer_add_module(ikeer_builtins DIRS curation/builtins
+                 DEPS ikeer_curation ikeer_stages ikeer_curation_core)
 # The browser viewer's markup, style and script (curation/view/viewer.*), compiled in as strings.
 set(viewer_assets html css js)
 foreach(kind ${viewer_assets})
@@ -115,7 +124,7 @@ target_sources(ikeer_curation PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.
 # only those the executable happens to use; and export them (ENABLE_EXPORTS).
 function(ikeer_link_whole target)
   set(archives)
-  foreach(lib ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
+  foreach(lib ikeer_builtins ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
     get_target_property(type ${lib} TYPE)
     if(type STREQUAL "STATIC_LIBRARY")
       list(APPEND archives $<TARGET_FILE:${lib}>)

@@ -12,7 +12,7 @@
 //   auto stage = job.stages.Find("ik_init")->create(params, job.resources);
 //
 // The registries come from the caller because the engine never names a concrete stage:
-// the wiring (curation/stages/builtins.h) fills them with the built-ins.
+// the wiring (curation/builtins/builtin_stages.h) fills them with the built-ins.
 #pragma once
 
 #include <functional>

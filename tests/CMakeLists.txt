@@ -12,21 +12,73 @@ if(NOT IKEER_PYTHON)
   find_program(IKEER_PYTHON NAMES python3)
 endif()
 
-# One executable per test file (tests/<module>/<name>_test.cc -> ikeer_<module>_<name>_test),
-# so one broken file never blocks the others and ctest runs them in parallel.
-file(GLOB common_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc)
-add_library(ikeer_test_common STATIC ${common_srcs})
-target_include_directories(ikeer_test_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ikeer_test_common PUBLIC ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io
-                      GTest::gtest GTest::gmock PRIVATE ikeer_warnings)
-# Test code (not the libraries under test): the sanitizer build compiles it at -O0 and without
-# fuzzer coverage (cmake/Hardening.cmake).
-set_target_properties(ikeer_test_common PROPERTIES IKEER_TEST_CODE ON)
+# ikeer_test_folder(<folder> [library]) / ikeer_test_uses(<folder>/<name>_test <libraries...>):
+# the declarations below, kept as variables for the loop that makes the executables.
+macro(ikeer_test_folder folder)
+  set(ikeer_test_folder_${folder} ${ARGN})
+  set(ikeer_test_folder_${folder}_declared ON)
+endmacro()
+macro(ikeer_test_uses test)
+  string(REPLACE "/" "_" _key ${test})
+  set(ikeer_test_uses_${_key} ${ARGN})
+endmacro()
+
+# The shared test code (tests/common), one library per module it needs, so that a test links no
+# more than it uses: ikeer_test_library(NAME SOURCES <files...> DEPS <libraries...>). Headers of
+# tests/common without a .cc of their own (g1_fixture.h, fd_jacobian.h, ...) belong to no library;
+# the layering check follows them into the tests that include them.
+function(ikeer_test_library name)
+  cmake_parse_arguments(L "" "" "SOURCES;DEPS" ${ARGN})
+  list(TRANSFORM L_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  add_library(${name} STATIC ${L_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${L_DEPS} GTest::gtest GTest::gmock PRIVATE ikeer_warnings)
+  # Test code (not the libraries under test): the sanitizer build compiles it at -O0 and without
+  # fuzzer coverage (cmake/Hardening.cmake).
+  set_target_properties(${name} PROPERTIES IKEER_TEST_CODE ON)
+endfunction()
+# Scratch folders, paths, running Python and the ikeer binary, memory caps, run fixtures.
+ikeer_test_library(ikeer_test_common
+  SOURCES common/test_util.cc common/memory_cap.cc common/run_fixture.cc DEPS ikeer_io)
 target_compile_definitions(ikeer_test_common PRIVATE
   IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   IKEER_SHARED_DIR="${IKEER_SHARED_DIR}"
   IKEER_PYTHON="${IKEER_PYTHON}"
   IKEER_BINARY="$<TARGET_FILE:ikeer>")
+# One stage on a Sequence record, through the built-in registries.
+ikeer_test_library(ikeer_test_stage_harness
+  SOURCES common/stage_harness.cc DEPS ikeer_test_common ikeer_builtins)
+
+# What a test links (tests/<folder>/<name>_test.cc): ikeer_test_common, its folder's module
+# (ikeer_test_folder(<folder> <library>)) and whatever ikeer_test_uses(<folder>/<name>_test
+# <libraries...>) declares for it -- a module above its folder's, or a tests/common library. Each
+# library brings its own DEPS and nothing else is linked; tests/layers/layering_test.py fails on a
+# test that includes a module it does not link, naming the file and the include.
+ikeer_test_folder(io ikeer_io)
+ikeer_test_folder(retarget ikeer_retarget)
+ikeer_test_folder(filters ikeer_stages)
+ikeer_test_folder(curation ikeer_curation)
+ikeer_test_folder(view ikeer_curation)
+ikeer_test_folder(tools)  # they run the `ikeer` executable; what else they use is declared
+ikeer_test_uses(io/amass_motion_test ikeer_retarget)
+ikeer_test_uses(io/motion_resampling_test ikeer_retarget)
+ikeer_test_uses(io/yaml_repeated_keys_test ikeer_builtins)
+ikeer_test_uses(retarget/frame_blocks_test ikeer_stages)
+ikeer_test_uses(retarget/losses_test ikeer_stages)
+ikeer_test_uses(retarget/loss_refinement_test ikeer_stages)
+ikeer_test_uses(retarget/ik_init_stage_test ikeer_builtins)
+ikeer_test_uses(retarget/ikeer_refine_test ikeer_test_stage_harness)
+ikeer_test_uses(retarget/retarget_metrics_stage_test ikeer_test_stage_harness)
+ikeer_test_uses(filters/ground_scene_test ikeer_test_stage_harness)
+ikeer_test_uses(filters/human_plausibility_test ikeer_builtins)
+ikeer_test_uses(filters/robot_attributes_test ikeer_test_stage_harness)
+ikeer_test_uses(curation/corpora_test ikeer_test_stage_harness)
+ikeer_test_uses(curation/eval_test ikeer_test_stage_harness)
+ikeer_test_uses(curation/products_test ikeer_test_stage_harness)
+ikeer_test_uses(curation/set_overrides_test ikeer_builtins)
+ikeer_test_uses(curation/yaml_limits_test ikeer_builtins)
+ikeer_test_uses(tools/demo_corpus_test ikeer_retarget)
+ikeer_test_uses(tools/workspace_test ikeer_io)
 
 # Plug-ins the engine tests load (built like a user's plug-in: a MODULE against ikeer's headers,
 # resolving ikeer's symbols from the executable that loads it).
@@ -43,20 +95,31 @@ target_compile_definitions(ikeer_test_common PUBLIC
   IKEER_TEST_NO_ENTRY_PLUGIN="$<TARGET_FILE:ikeer_test_no_entry_plugin>"
   IKEER_EXAMPLE_LOSS_PLUGIN="$<TARGET_FILE:ikeer_example_loss_plugin>")
 
+# One executable per test file (tests/<folder>/<name>_test.cc -> ikeer_<folder>_<name>_test),
+# so one broken file never blocks the others and ctest runs them in parallel.
 file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${test_srcs})
   get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(module ${dir} NAME)
+  if(NOT ikeer_test_folder_${module}_declared)
+    message(FATAL_ERROR "${src}: declare what tests/${module}/ links: ikeer_test_folder(${module} ...)")
+  endif()
   set(target ikeer_${module}_${name})
   add_executable(${target} ${src})
-  target_link_libraries(${target} PRIVATE ikeer_test_common GTest::gtest_main
+  target_link_libraries(${target} PRIVATE ${ikeer_test_folder_${module}}
+                        ${ikeer_test_uses_${module}_${name}} ikeer_test_common GTest::gtest_main
                         ${orocos_kdl_LIBRARIES} ikeer_warnings)
   target_include_directories(${target} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-  ikeer_link_whole(${target})
   set_target_properties(${target} PROPERTIES IKEER_TEST_CODE ON)
-  add_dependencies(${target} ikeer ikeer_test_stages_plugin ikeer_test_no_entry_plugin
-                   ikeer_example_loss_plugin)
+  # No test dlopens a plug-in itself (the plug-ins are loaded by the `ikeer` executable the test
+  # runs), so none is linked whole (ikeer_link_whole): a test links what it uses. Those that run
+  # the executable or name a plug-in need them built first.
+  file(READ ${src} text)
+  if(text MATCHES "RunIkeer|IkeerBinary|IKEER_[A-Z_]*PLUGIN")
+    add_dependencies(${target} ikeer ikeer_test_stages_plugin ikeer_test_no_entry_plugin
+                     ikeer_example_loss_plugin)
+  endif()
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   list(APPEND gtest_targets ${target})
@@ -103,6 +166,13 @@ endforeach()
 ]=] @ONLY)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
              ${CMAKE_CURRENT_BINARY_DIR}/sanitize_skip_labels.cmake)
+
+# The layering check: every first-party #include follows the module graph declared above and in
+# ../CMakeLists.txt (ikeer_add_module's DEPS), read from those files.
+add_test(NAME layering
+         COMMAND ${IKEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layers/layering_test.py
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 
 # Fuzz targets and the replay of their corpora and regression inputs (tests/fuzz/README.md).
 add_subdirectory(fuzz)

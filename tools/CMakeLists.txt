@@ -5,7 +5,7 @@ add_executable(ikeer ${ikeer_cli_srcs})
 find_package(orocos_kdl REQUIRED)
 # Whole archives: a plug-in may call any public function of the libraries, not only those
 # the executable happens to use.
-target_link_libraries(ikeer PRIVATE ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget
+target_link_libraries(ikeer PRIVATE ikeer_builtins ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget
                       ikeer_io CLI11::CLI11 ${orocos_kdl_LIBRARIES} ikeer_warnings)
 target_include_directories(ikeer SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 ikeer_link_whole(ikeer)

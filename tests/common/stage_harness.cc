@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/test_util.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/beat2_corpus.h"
 #include "retarget/retarget_setup.h"
 #include "retarget/robot_description.h"

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "common/test_util.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/job_config.h"
 #include "curation/open_job.h"
-#include "curation/stages/builtin_stages.h"
 
 namespace ikeer {
 namespace {

@@ -10,8 +10,8 @@
 
 #include "common/memory_cap.h"
 #include "common/test_util.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/job_config.h"
-#include "curation/stages/builtin_stages.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 

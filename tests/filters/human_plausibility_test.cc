@@ -14,7 +14,7 @@
 #include <set>
 
 #include "common/test_util.h"
-#include "curation/stages/builtin_stages.h"
+#include "curation/builtins/builtin_stages.h"
 #include "io/beat2_corpus.h"
 #include "retarget/rotation.h"
 #include "retarget/smplx_skeleton.h"

@@ -11,7 +11,8 @@ target_link_libraries(ikeer_fuzz_util PUBLIC ikeer_io PRIVATE ikeer_warnings)
 target_compile_definitions(ikeer_fuzz_util PRIVATE IKEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Each target links only the libraries its parser lives in (so the format targets build and
-# link in seconds, without the solver stack).
+# link in seconds, without the solver stack); each library brings its own DEPS.
+# tests/layers/layering_test.py checks these lists against the targets' includes.
 set(libs_npy ikeer_io)
 set(libs_npz ikeer_io)
 set(libs_audio ikeer_io)
@@ -19,14 +20,14 @@ set(libs_keypoint_map ikeer_retarget ikeer_io)
 set(libs_bvh ikeer_io)
 set(libs_skeleton_map ikeer_retarget ikeer_io)
 set(libs_robot ikeer_retarget ikeer_io)
-set(libs_job_config ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
+set(libs_job_config ikeer_builtins)
 
 file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
 foreach(src ${fuzz_srcs})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX REPLACE "_fuzz$" "" name ${stem})
   if(NOT DEFINED libs_${name})  # a new target: give it its libraries above
-    set(libs_${name} ikeer_curation ikeer_stages ikeer_curation_core ikeer_retarget ikeer_io)
+    set(libs_${name} ikeer_builtins)
   endif()
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set(regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})

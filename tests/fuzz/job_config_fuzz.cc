@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/job_config.h"
-#include "curation/stages/builtin_stages.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -14,9 +14,9 @@
 #include <string>
 
 #include "common/test_util.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/job_config.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/error.h"
 #include "retarget/collision_model.h"
 #include "retarget/keypoint_map.h"

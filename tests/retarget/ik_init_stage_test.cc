@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "common/test_util.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/params.h"
 #include "curation/core/sequence.h"
 #include "curation/core/stage.h"
 #include "curation/core/stage_registry.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/error.h"
 #include "retarget/ground_contact.h"
 #include "retarget/human_fk.h"

@@ -14,9 +14,9 @@
 
 #include "common/run_fixture.h"
 #include "common/stage_harness.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/job_config.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/beat2_corpus.h"
 #include "io/npy.h"
 #include "retarget/robot_description.h"

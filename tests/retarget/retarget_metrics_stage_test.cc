@@ -11,7 +11,7 @@
 
 #include "common/run_fixture.h"
 #include "common/stage_harness.h"
-#include "curation/stages/builtin_stages.h"
+#include "curation/builtins/builtin_stages.h"
 #include "io/beat2_corpus.h"
 #include "retarget/robot_description.h"
 

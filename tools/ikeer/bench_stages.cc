@@ -4,11 +4,11 @@
 
 #include <chrono>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/stage.h"
 #include "curation/core/stage_registry.h"
 #include "curation/job_config.h"
 #include "curation/runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/error.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/retarget_targets.h"

@@ -32,11 +32,11 @@
 #include <string>
 #include <vector>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/core/stage_registry.h"
 #include "curation/job_config.h"
 #include "curation/runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/error.h"
 #include "retarget/stages/losses/loss_registry.h"
 #include "tools/ikeer/bench_process.h"

@@ -3,9 +3,9 @@
 #include <iostream>
 #include <memory>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/eval/eval_runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "tools/ikeer/command.h"
 
 namespace {

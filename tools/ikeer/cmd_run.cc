@@ -2,10 +2,10 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/html_report.h"
 #include "curation/runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "tools/ikeer/command.h"
 
 namespace {

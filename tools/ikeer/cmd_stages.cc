@@ -2,9 +2,9 @@
 // parameters (with a job file, its plug-ins' stages and losses too).
 #include <iostream>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "retarget/stages/losses/loss_registry.h"
 #include "tools/ikeer/command.h"
 

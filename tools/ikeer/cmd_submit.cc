@@ -5,12 +5,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/job_config.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
 #include "curation/slurm_submit.h"
-#include "curation/stages/builtin_stages.h"
 #include "retarget/robot_description.h"
 #include "tools/ikeer/command.h"
 

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/core/job_resources.h"
 #include "curation/core/sequence.h"
@@ -37,7 +38,6 @@
 #include "curation/open_job.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "curation/svg_chart.h"
 #include "filters/reachability_map.h"
 #include "io/atomic_file.h"

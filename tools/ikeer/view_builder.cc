@@ -8,13 +8,13 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/core/job_resources.h"
 #include "curation/core/sequence.h"
 #include "curation/html_report.h"
 #include "curation/job_config.h"
 #include "curation/open_job.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/error.h"
 #include "retarget/collision_model.h"
 #include "retarget/keypoint_map.h"

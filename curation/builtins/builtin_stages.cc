@@ -1,4 +1,4 @@
-#include "curation/stages/builtin_stages.h"
+#include "curation/builtins/builtin_stages.h"
 
 #include <memory>
 
