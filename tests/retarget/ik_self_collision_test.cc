@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fd_jacobian.h"
 #include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
@@ -130,22 +131,14 @@ TEST(IkSelfCollisionTest, AnalyticJacobianMatchesCentralDifferences) {
     Eigen::MatrixXd J;
     solver.Evaluate(I, p_WR, q, tg.p.data(), tg.R.data(), nullptr, &r, &J);
     ASSERT_GT(r.tail(kIkCollisionRows).maxCoeff(), 0.0) << "no active collision row";
-    const double h = 1e-7;
+    const Eigen::MatrixXd J_fd = testing::CentralDifferenceJacobian(
+        [&](const Eigen::Vector3d& p, const Eigen::VectorXd& qq, Eigen::VectorXd* out) {
+          solver.Evaluate(I, p, qq, tg.p.data(), tg.R.data(), nullptr, out, nullptr);
+        },
+        p_WR, q, 1e-7);
     for (int c = 0; c < 3 + nq; ++c) {
-      Eigen::Vector3d p_plus = p_WR, p_minus = p_WR;
-      Eigen::VectorXd q_plus = q, q_minus = q;
-      if (c < 3) {
-        p_plus(c) += h;
-        p_minus(c) -= h;
-      } else {
-        q_plus(c - 3) += h;
-        q_minus(c - 3) -= h;
-      }
-      Eigen::VectorXd r_plus, r_minus;
-      solver.Evaluate(I, p_plus, q_plus, tg.p.data(), tg.R.data(), nullptr, &r_plus, nullptr);
-      solver.Evaluate(I, p_minus, q_minus, tg.p.data(), tg.R.data(), nullptr, &r_minus, nullptr);
       for (int k = first; k < first + kIkCollisionRows; ++k) {
-        const double fd = (r_plus(k) - r_minus(k)) / (2 * h);
+        const double fd = J_fd(k, c);
         EXPECT_NEAR(J(k, c), fd, 1e-4 * (1.0 + std::abs(fd)))
             << "seed " << seed << " row " << k - first << " column " << c;
       }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fd_jacobian.h"
 #include "common/g1_fixture.h"
 #include "common/test_util.h"
 #include "io/error.h"
@@ -90,23 +91,11 @@ TEST(IkSolverTest, AnalyticJacobianMatchesCentralDifferences) {
     ASSERT_EQ(r.size(), solver.num_residuals());
     ASSERT_EQ(J.rows(), r.size());
     ASSERT_EQ(J.cols(), 3 + G1().model.num_q());
-    const double h = 1e-6;
-    Eigen::MatrixXd J_fd(J.rows(), J.cols());
-    for (int c = 0; c < J.cols(); ++c) {
-      Eigen::Vector3d p_plus = p_WR, p_minus = p_WR;
-      Eigen::VectorXd q_plus = q, q_minus = q;
-      if (c < 3) {
-        p_plus(c) += h;
-        p_minus(c) -= h;
-      } else {
-        q_plus(c - 3) += h;
-        q_minus(c - 3) -= h;
-      }
-      Eigen::VectorXd r_plus, r_minus;
-      solver.Evaluate(R_WR, p_plus, q_plus, tg.p.data(), tg.R.data(), &q_ref, &r_plus, nullptr);
-      solver.Evaluate(R_WR, p_minus, q_minus, tg.p.data(), tg.R.data(), &q_ref, &r_minus, nullptr);
-      J_fd.col(c) = (r_plus - r_minus) / (2 * h);
-    }
+    const Eigen::MatrixXd J_fd = testing::CentralDifferenceJacobian(
+        [&](const Eigen::Vector3d& p, const Eigen::VectorXd& qq, Eigen::VectorXd* out) {
+          solver.Evaluate(R_WR, p, qq, tg.p.data(), tg.R.data(), &q_ref, out, nullptr);
+        },
+        p_WR, q, 1e-6);
     EXPECT_LT((J - J_fd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + J.cwiseAbs().maxCoeff()))
         << "trial " << trial;
   }
