@@ -13,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "common/rest_motion.h"
 #include "common/test_util.h"
 #include "io/error.h"
 #include "retarget/frame_conversion.h"
@@ -22,6 +23,7 @@
 namespace ikeer::retarget {
 namespace {
 
+using ikeer::testing::RestSmplxMotion;
 using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -35,15 +37,6 @@ Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
 Eigen::Matrix3d RotX(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).matrix(); }
 Eigen::Matrix3d RotY(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).matrix(); }
 Eigen::Matrix3d RotZ(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix(); }
-
-io::SmplxMotion ZeroMotion(int frames) {
-  io::SmplxMotion m;
-  m.fps = 30.0;
-  m.poses = Eigen::MatrixXd::Zero(frames, 165);
-  m.trans = Eigen::MatrixXd::Zero(frames, 3);
-  m.betas = Eigen::VectorXd::Zero(300);
-  return m;
-}
 
 void SetJointPose(io::SmplxMotion* m, int t, int j, const Eigen::Vector3d& aa) {
   m->poses.block<1, 3>(t, 3 * j) = aa.transpose();
@@ -186,7 +179,7 @@ TEST(FrameConversionTest, IsAProperRotationWithTheDocumentedAxes) {
 
 TEST(HumanFkTest, ZeroPoseIsTheConvertedRestSkeleton) {
   const SmplxSkeleton& sk = SmplxSkeleton::Neutral();
-  const HumanKeypoints kp = ComputeHumanKeypoints(ZeroMotion(3), sk);
+  const HumanKeypoints kp = ComputeHumanKeypoints(RestSmplxMotion(3), sk);
   ASSERT_EQ(kp.num_frames(), 3);
   ASSERT_EQ(kp.num_slots(), 55);
   EXPECT_DOUBLE_EQ(kp.fps(), 30.0);
@@ -211,7 +204,7 @@ TEST(HumanFkTest, ZeroPoseIsTheConvertedRestSkeleton) {
 }
 
 TEST(HumanFkTest, HandednessAndUpAndForwardInTheRobotFrame) {
-  const HumanKeypoints kp = ComputeHumanKeypoints(ZeroMotion(1), SmplxSkeleton::Neutral());
+  const HumanKeypoints kp = ComputeHumanKeypoints(RestSmplxMotion(1), SmplxSkeleton::Neutral());
   using namespace smplx_joint;
   // Robot +Y is the subject's left.
   EXPECT_GT(kp.position(0, kLeftWrist).y(), 0.5);
@@ -228,7 +221,7 @@ TEST(HumanFkTest, HandednessAndUpAndForwardInTheRobotFrame) {
 }
 
 TEST(HumanFkTest, TranslationShiftsEveryJointByTheConvertedTrans) {
-  io::SmplxMotion m = ZeroMotion(2);
+  io::SmplxMotion m = RestSmplxMotion(2);
   m.trans.row(1) << 0.2, 1.25, -0.4;  // SMPL-X: 0.2 left, 1.25 up, 0.4 back
   const HumanKeypoints kp = ComputeHumanKeypoints(m, SmplxSkeleton::Neutral());
   const Eigen::Vector3d shift_W(-0.4, 0.2, 1.25);
@@ -243,10 +236,10 @@ TEST(HumanFkTest, LeftElbowFlexionMovesTheWristAsComputedByHand) {
   // the forearm swings forward (+Z), i.e. robot +X. In the robot frame the wrist − elbow
   // vector is then (z, x, y) of that: (dx, −dz, dy).
   const SmplxSkeleton& sk = SmplxSkeleton::Neutral();
-  io::SmplxMotion m = ZeroMotion(1);
+  io::SmplxMotion m = RestSmplxMotion(1);
   SetJointPose(&m, 0, smplx_joint::kLeftElbow, Eigen::Vector3d(0, -kPi / 2, 0));
   const HumanKeypoints kp = ComputeHumanKeypoints(m, sk);
-  const HumanKeypoints rest = ComputeHumanKeypoints(ZeroMotion(1), sk);
+  const HumanKeypoints rest = ComputeHumanKeypoints(RestSmplxMotion(1), sk);
 
   // d from the CSV: left_wrist (row 20) − left_elbow (row 18).
   const double dx = 0.6701906323432922 - 0.4182038903236389;
@@ -286,7 +279,7 @@ TEST(HumanFkTest, LeftHandGestureStaysOnTheLeft) {
   // Raise the left arm forward at the shoulder (the same −90° about SMPL-X +Y) and bend the
   // elbow up (+90° about its local Z, which takes the forearm's +X to +Y = up; the shoulder
   // turn leaves +Y alone): the hand must stay on the robot's left (+Y), in front, raised.
-  io::SmplxMotion m = ZeroMotion(1);
+  io::SmplxMotion m = RestSmplxMotion(1);
   SetJointPose(&m, 0, smplx_joint::kLeftShoulder, Eigen::Vector3d(0, -kPi / 2, 0));
   SetJointPose(&m, 0, smplx_joint::kLeftElbow, Eigen::Vector3d(0, 0, kPi / 2));
   const HumanKeypoints kp = ComputeHumanKeypoints(m, SmplxSkeleton::Neutral());
@@ -302,12 +295,12 @@ TEST(HumanFkTest, LeftHandGestureStaysOnTheLeft) {
 
 TEST(HumanFkTest, RootRotationOnlyKeepsBoneLengthsAndPelvis) {
   const SmplxSkeleton& sk = SmplxSkeleton::Neutral();
-  io::SmplxMotion m = ZeroMotion(20);
+  io::SmplxMotion m = RestSmplxMotion(20);
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> angle(0.0, kPi);
   for (int t = 0; t < 20; ++t) SetJointPose(&m, t, 0, angle(rng) * RandomUnit(rng));
   const HumanKeypoints kp = ComputeHumanKeypoints(m, sk);
-  const HumanKeypoints rest = ComputeHumanKeypoints(ZeroMotion(1), sk);
+  const HumanKeypoints rest = ComputeHumanKeypoints(RestSmplxMotion(1), sk);
   for (int t = 0; t < 20; ++t) {
     // SMPL-X rotates about the rest pelvis joint, so the pelvis does not move.
     EXPECT_LT((kp.position(t, 0) - rest.position(0, 0)).norm(), 1e-15);
@@ -328,7 +321,7 @@ TEST(HumanFkTest, RootRotationOnlyKeepsBoneLengthsAndPelvis) {
 TEST(HumanFkTest, RandomPosesMatchAKdlFrameChain) {
   const SmplxSkeleton& sk = SmplxSkeleton::Neutral();
   constexpr int kFrames = 8;
-  io::SmplxMotion m = ZeroMotion(kFrames);
+  io::SmplxMotion m = RestSmplxMotion(kFrames);
   std::mt19937_64 rng(1234);
   std::uniform_real_distribution<double> angle(0.0, 2.5);
   std::uniform_real_distribution<double> shift(-1.0, 1.0);
@@ -362,7 +355,7 @@ TEST(HumanFkTest, RandomPosesMatchAKdlFrameChain) {
 }
 
 TEST(HumanFkTest, JointSubsetsMatchTheFullComputation) {
-  io::SmplxMotion m = ZeroMotion(5);
+  io::SmplxMotion m = RestSmplxMotion(5);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> angle(0.0, 1.5);
   for (int t = 0; t < 5; ++t) {
@@ -410,7 +403,7 @@ TEST(HumanFkTest, JointSubsetsMatchTheFullComputation) {
 }
 
 TEST(HumanFkTest, BadInputIsRejectedWithTheMemberNamed) {
-  io::SmplxMotion m = ZeroMotion(4);
+  io::SmplxMotion m = RestSmplxMotion(4);
   m.poses = Eigen::MatrixXd::Zero(4, 156);  // SMPL-H sized
   try {
     ComputeHumanKeypoints(m, SmplxSkeleton::Neutral());
@@ -419,10 +412,10 @@ TEST(HumanFkTest, BadInputIsRejectedWithTheMemberNamed) {
     EXPECT_THAT(e.what(), HasSubstr("poses"));
     EXPECT_THAT(e.what(), HasSubstr("165"));
   }
-  m = ZeroMotion(4);
+  m = RestSmplxMotion(4);
   m.trans = Eigen::MatrixXd::Zero(3, 3);
   EXPECT_THROW(ComputeHumanKeypoints(m, SmplxSkeleton::Neutral()), Error);
-  m = ZeroMotion(4);
+  m = RestSmplxMotion(4);
   m.poses(2, 7) = std::nan("");
   try {
     ComputeHumanKeypoints(m, SmplxSkeleton::Neutral());
@@ -430,11 +423,11 @@ TEST(HumanFkTest, BadInputIsRejectedWithTheMemberNamed) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("frame 2 column 7"));
   }
-  m = ZeroMotion(4);
+  m = RestSmplxMotion(4);
   m.fps = 0;
   EXPECT_THROW(ComputeHumanKeypoints(m, SmplxSkeleton::Neutral()), Error);
   // An empty sequence is not an error: it has no frames.
-  EXPECT_EQ(ComputeHumanKeypoints(ZeroMotion(0), SmplxSkeleton::Neutral()).num_frames(), 0);
+  EXPECT_EQ(ComputeHumanKeypoints(RestSmplxMotion(0), SmplxSkeleton::Neutral()).num_frames(), 0);
 }
 
 }  // namespace
