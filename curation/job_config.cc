@@ -1,3 +1,5 @@
+// The job file's schema and its validation (~690 lines; one concept): every section's
+// declared keys, the --set overrides and the cross-section checks that need all of them.
 #include "curation/job_config.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// The ledger (~580 lines; one concept): the SQLite schema and every transaction on it, which
+// must agree on the states and the meta keys.
 #include "curation/ledger.h"
 
 #include <fcntl.h>

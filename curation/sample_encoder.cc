@@ -1,3 +1,5 @@
+// One sample's members (~510 lines; one concept): the npy arrays, the json and the report
+// share the keys, the pieces and the trim cuts computed here.
 #include "curation/sample_encoder.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// The stage `human_plausibility` (~590 lines): its twelve checks run in order over one shared
+// set of keypoints and frame masks; splitting them into units is left for later.
 #include "filters/human_plausibility_stage.h"
 
 #include "curation/core/products.h"

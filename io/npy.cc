@@ -1,3 +1,5 @@
+// The .npy format, reader and writer (~880 lines; one concept): the header parser, the dtype
+// conversions and the serialiser share the dtype tables and the error wording.
 #include "io/npy.h"
 
 #include <unistd.h>

@@ -2,6 +2,9 @@
 // Everything it shows was computed by ikeer (link poses by the project's FK, the scaled human
 // targets, the series and cuts); this script only decodes, draws and plays it. World frame W:
 // Z up, X forward, Y left, metres (the shards' frame).
+//
+// Why one file of ~700 lines: the page's one script (compiled into ikeer as a string and
+// inlined as one <script>), a single closure over one state: decode, draw, play.
 (function () {
   'use strict';
   const errors = [];

@@ -7,6 +7,9 @@
 // in the paper window derived by hand; the human Align against the retarget_metrics stage's
 // per-sequence align_human; same bytes on a second run except fps. Config errors: exit code 2
 // and nothing run.
+//
+// Why one file of ~540 lines: one end-to-end eval (~220 lines of oracle recomputation) and
+// the config cases that share its variant jobs and demo corpus.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

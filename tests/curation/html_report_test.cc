@@ -3,6 +3,9 @@
 // html.parser for the structure (tables, lists, links, histogram bars) and numpy.histogram /
 // numpy.median over the manifest for the metric figures. The expected counts, rankings and
 // links below are derived by hand from the fixture, not from the code under test.
+//
+// Why one file of ~670 lines: one page, and the Python reader of it (the oracle, ~170 lines)
+// and the hand-numbered fake run are shared by every case.
 #include "curation/html_report.h"
 
 #include <gmock/gmock.h>

@@ -1,6 +1,9 @@
 // curation/shard_writer: Python tarfile + numpy read the shards as a WebDataset reader would;
 // rollover is checked against file sizes on disk and a hand-derived ustar size; crash safety by
 // killing a forked writer.
+//
+// Why one file of ~530 lines: one writer, every case against the Python tarfile reader and
+// the forked-writer harness defined here.
 #include "curation/shard_writer.h"
 
 #include <gtest/gtest.h>

@@ -2,6 +2,9 @@
 // dtype and format version and describes them independently (raw bytes, element values); we
 // read and compare. It also writes np.save files for arrays both sides build from the same
 // formula, and our SerializeNpy must reproduce those bytes exactly.
+//
+// Why one file of ~600 lines: one format, and the numpy scripts that are the oracle are shared
+// by the reading, writing and rejecting cases.
 #include "io/npy.h"
 
 #include <gmock/gmock.h>

@@ -2,6 +2,9 @@
 // the archives we must read (np.savez, np.savez_compressed, zip64, data descriptors, and
 // deliberately broken ones) and describe their contents independently; and they load and
 // inspect the archives we write.
+//
+// Why one file of ~650 lines: one format, and the Python archive writers that are the oracle
+// (~200 lines) are shared by every case.
 #include "io/npz.h"
 
 #include <gmock/gmock.h>

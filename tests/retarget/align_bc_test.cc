@@ -3,6 +3,9 @@
 // with scipy's argrelextrema(np.less, order=7, mode='clip') written out in numpy) on synthetic
 // motion and onsets; hand-derived beats and scores on a motion built so that the paper and the
 // corrected threshold disagree; hand-derived audio windows; properties (translation invariance).
+//
+// Why one file of ~590 lines: every case is judged by the one numpy re-implementation of the
+// code of record below (~100 lines), shared by all of them.
 #include "retarget/metrics/align_bc.h"
 
 #include <gmock/gmock.h>

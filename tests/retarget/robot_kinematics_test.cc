@@ -1,6 +1,9 @@
 // Forward kinematics, centre of mass and Jacobians of RobotModel, against independent oracles:
 // orocos-KDL (a KDL::Tree built here from urdfdom's parse of the same URDF), hand-computed
 // values on a toy robot, autodiff (ceres::Jet) and central finite differences.
+//
+// Why one file of ~510 lines: the oracles (the KDL tree, the Jet FK, the toy robot) are built
+// here once and shared by the cases.
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 #include <urdf_parser/urdf_parser.h>

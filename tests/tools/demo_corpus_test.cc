@@ -7,6 +7,9 @@
 // the floor and not sliding on clean sequences, wrist speed correlated with the audio energy
 // (and much less with another sequence's audio), and every defect visible in the data exactly
 // where defects.json says.
+//
+// Why one file of ~540 lines: one generated corpus (the fixture, made once) that every case
+// reads back from its own side.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

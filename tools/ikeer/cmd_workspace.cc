@@ -18,6 +18,9 @@
 // frame of the *target* root pose (p*(root), R_WR from the human): no IK is run.
 // workspace.json holds no clock or absolute path, so the same job gives the same bytes; the
 // build time goes to stdout.
+//
+// One command per file (tools/ikeer/); ~530 lines: what to map, the human side, the picture
+// and the command, in that order.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
