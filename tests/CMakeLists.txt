@@ -72,13 +72,13 @@ ikeer_test_uses(retarget/retarget_metrics_stage_test ikeer_test_stage_harness)
 ikeer_test_uses(filters/ground_scene_test ikeer_test_stage_harness)
 ikeer_test_uses(filters/human_plausibility_test ikeer_builtins)
 ikeer_test_uses(filters/robot_attributes_test ikeer_test_stage_harness)
+ikeer_test_uses(filters/robot_checks_test ikeer_test_stage_harness)
 ikeer_test_uses(curation/corpora_test ikeer_test_stage_harness)
 ikeer_test_uses(curation/eval_test ikeer_test_stage_harness)
 ikeer_test_uses(curation/products_test ikeer_test_stage_harness)
 ikeer_test_uses(curation/set_overrides_test ikeer_builtins)
 ikeer_test_uses(curation/yaml_limits_test ikeer_builtins)
 ikeer_test_uses(tools/demo_corpus_test ikeer_retarget)
-ikeer_test_uses(tools/workspace_test ikeer_io)
 
 # Plug-ins the engine tests load (built like a user's plug-in: a MODULE against ikeer's headers,
 # resolving ikeer's symbols from the executable that loads it).

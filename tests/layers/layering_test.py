@@ -12,7 +12,8 @@ The graph is read from where CMake takes it, never restated here:
     in tests/fuzz/CMakeLists.txt.
 Checked: a library module includes only itself and its DEPS (a module above it or one not
 declared is a violation) and every DEPS entry is used; the executable, each test and each fuzz
-target include only modules they link (directly or through a linked module's DEPS). A header of
+target include only modules they link (directly or through a linked module's DEPS), and a
+test's ikeer_test_uses brings something it includes. A header of
 tests/common with no .cc of its own is followed into the test that includes it. The test
 plug-ins (tests/plugins) are left out: they link nothing and resolve against the executable.
 Each violation names the file, the include and the modules; exits 1 if there is any.
@@ -176,6 +177,8 @@ def main():
         if rel.startswith("tests/plugins/"):
             continue
         if rel.startswith("tests/common/") and rel not in g.test_lib_files:
+            if rel.endswith(".cc"):
+                problems.append(f"{rel}: in no ikeer_test_library(...) of tests/CMakeLists.txt")
             continue  # header-only helper: checked in each test that includes it
         unit = unit_of(rel)
         if unit is None:
@@ -185,6 +188,7 @@ def main():
             problems.append(f"{rel}: {name} has no declaration in tests/CMakeLists.txt "
                             f"(ikeer_test_folder) or tests/fuzz/CMakeLists.txt (libs_<name>)")
             continue
+        owners = set()
         # Follow header-only helpers of tests/common into this file.
         todo, seen = [(rel, n, inc) for n, inc in includes(root, rel)], set()
         while todo:
@@ -202,12 +206,22 @@ def main():
             owner = g.module_of(target) or g.test_lib_files.get(target)
             if owner is None or owner == name:
                 continue
+            owners.add(owner)
             if name in used_deps:
                 used_deps[name].add(owner)
             if owner not in allowed:
                 why = ("above it" if name in g.rank and owner in g.rank and
                        g.rank[owner] > g.rank[name] else "not among what it links / its DEPS")
                 problems.append(f'{where}: #include "{inc}": {name} includes {owner}, {why}')
+        if name.startswith("test "):
+            test = name[len("test "):]
+            declared = g.test_uses.get(test, [])
+            for lib in declared:
+                others = g.closure(g.test_folder[test.split("/")[0]] + ["ikeer_test_common"] +
+                                   [d for d in declared if d != lib])
+                if not (owners & (g.closure([lib]) - others)):
+                    problems.append(f"tests/CMakeLists.txt: ikeer_test_uses({test} ... {lib}), "
+                                    f"but {rel} needs nothing only {lib} brings")
     for name, deps in g.deps.items():
         for d in deps:
             if d not in used_deps[name]:
