@@ -7,6 +7,9 @@
 // in the paper window derived by hand; the human Align against the retarget_metrics stage's
 // per-sequence align_human; same bytes on a second run except fps. Config errors: exit code 2
 // and nothing run.
+//
+// Why one file of ~540 lines: one end-to-end eval (~220 lines of oracle recomputation) and
+// the config cases that share its variant jobs and demo corpus.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -22,10 +25,10 @@
 #include "common/run_fixture.h"
 #include "common/stage_harness.h"
 #include "common/test_util.h"
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/eval/eval_config.h"
 #include "curation/job_config.h"
-#include "curation/stages/builtin_stages.h"
 #include "io/audio.h"
 #include "io/beat2_corpus.h"
 #include "io/npy.h"

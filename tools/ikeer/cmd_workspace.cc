@@ -18,6 +18,9 @@
 // frame of the *target* root pose (p*(root), R_WR from the human): no IK is run.
 // workspace.json holds no clock or absolute path, so the same job gives the same bytes; the
 // build time goes to stdout.
+//
+// One command per file (tools/ikeer/); ~530 lines: what to map, the human side, the picture
+// and the command, in that order.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/core/job_resources.h"
 #include "curation/core/sequence.h"
@@ -37,7 +41,6 @@
 #include "curation/open_job.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
-#include "curation/stages/builtin_stages.h"
 #include "curation/svg_chart.h"
 #include "filters/reachability_map.h"
 #include "io/atomic_file.h"
