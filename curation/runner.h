@@ -53,9 +53,9 @@ struct RunSummary {
 };
 
 // Runs the job. `registries` hold what the caller offers (the ikeer executable: the built-ins,
-// curation/stages/builtins.h); the job is opened with them (OpenJob: plug-ins, config, robot,
-// retarget section, corpus). Throws ConfigError for configuration problems (before any work is
-// done), Error for others.
+// curation/builtins/builtin_stages.h); the job is opened with them (OpenJob: plug-ins, config,
+// robot, retarget section, corpus). Throws ConfigError for configuration problems (before any work
+// is done), Error for others.
 RunSummary RunJob(const RunOptions& options, JobRegistries registries);
 
 }  // namespace ikeer::curation
