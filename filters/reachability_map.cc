@@ -22,6 +22,7 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/hash.h"
+#include "io/json_file.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
 
@@ -269,7 +270,7 @@ std::shared_ptr<const ReachabilityMaps> ReachabilityMaps::LoadOrBuild(
   if (fs::exists(manifest_path, ec)) {
     std::string problem;
     try {
-      const nlohmann::json manifest = nlohmann::json::parse(ReadFileBytes(manifest_path));
+      const nlohmann::json manifest = io::ReadJsonFile(manifest_path);
       Check(manifest.value("format", "") == kCacheFormat && manifest.value("key", "") == key,
             "manifest is for another format or key");
       const nlohmann::json& files = manifest.at("effectors");

@@ -12,6 +12,7 @@
 #include "curation/run_layout.h"
 #include "io/corpus.h"
 #include "io/error.h"
+#include "io/json_file.h"
 #include "io/npy.h"
 #include "io/onsets.h"
 #include "io/tar_writer.h"
@@ -54,14 +55,12 @@ struct VariantListing {
   int64_t kept_count = 0, dropped = 0, failed = 0;
 };
 
-json ReadJsonFile(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path.string() + ": cannot read (is the run merged and complete?)");
-  try {
-    return json::parse(in);
-  } catch (const std::exception& e) {
-    throw Error(path.string() + ": malformed JSON (" + e.what() + ")");
+// A merged run's file: its absence most likely means the run is not merged or not complete.
+json ReadRunFile(const fs::path& path) {
+  if (!fs::exists(path)) {
+    throw Error(path.string() + ": cannot read (is the run merged and complete?)");
   }
+  return io::ReadJsonFile(path);
 }
 
 int64_t CountOf(const json& stats, const char* key) {
@@ -72,7 +71,7 @@ int64_t CountOf(const json& stats, const char* key) {
 VariantListing ReadListing(const EvalVariantRun& run) {
   const RunLayout layout{run.run_dir};
   const fs::path stats_path = layout.root / "stats.json";
-  const json stats = ReadJsonFile(stats_path);
+  const json stats = ReadRunFile(stats_path);
   if (!stats.value("complete", false) || CountOf(stats, "pending") > 0) {
     throw Error(stats_path.string() + ": the run of variant '" + run.label + "' is incomplete (" +
                 std::to_string(CountOf(stats, "pending")) +
@@ -84,20 +83,12 @@ VariantListing ReadListing(const EvalVariantRun& run) {
   listing.failed = CountOf(stats, "failed");
 
   const fs::path manifest = layout.root / "manifest.jsonl";
-  std::ifstream in(manifest);
-  if (!in) throw Error(manifest.string() + ": cannot read the manifest of variant " + run.label);
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty()) continue;
-    const std::string where = manifest.string() + ":" + std::to_string(number);
-    json row;
-    try {
-      row = json::parse(line);
-    } catch (const std::exception& e) {
-      throw Error(where + ": malformed JSON (" + e.what() + ")");
-    }
+  if (!fs::exists(manifest)) {
+    throw Error(manifest.string() + ": cannot read the manifest of variant " + run.label);
+  }
+  for (const io::JsonLine& line : io::ReadJsonLines(manifest)) {
+    const json& row = line.value;
+    const std::string& where = line.where;
     if (!row.contains("id") || !row["id"].is_string() || !row.contains("frames") ||
         !row["frames"].is_number_integer() || !row.contains("samples") ||
         !row["samples"].is_array() || !row.contains("metrics") || !row["metrics"].is_object()) {
@@ -281,12 +272,7 @@ void ForEachRobotSample(
       }
       auto meta_it = members.find(span.key + ".json");
       if (meta_it == members.end()) throw Error(where + ": no member json");
-      json meta;
-      try {
-        meta = json::parse(meta_it->second);
-      } catch (const std::exception& e) {
-        throw Error(where + ".json: malformed JSON (" + e.what() + ")");
-      }
+      const json meta = io::ParseJson(meta_it->second, where + ".json");
       const double fps = meta.value("fps", 0.0);
       if (!(fps > 0.0)) throw Error(where + ".json: no positive fps");
       if (meta.value("joint_names", std::vector<std::string>{}) != run.robot->joint_names) {

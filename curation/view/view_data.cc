@@ -4,15 +4,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <map>
+#include <system_error>
 #include <unordered_map>
 
 #include "curation/run_layout.h"
 #include "io/audio.h"
 #include "io/audio_features.h"
 #include "io/error.h"
+#include "io/json_file.h"
 #include "io/npy.h"
 #include "io/tar_writer.h"
 #include "retarget/metrics/energy_ncc.h"
@@ -59,14 +60,9 @@ void CheckShape(const io::NpyArray& a, int64_t rows, int64_t cols, const std::st
 // or no trim section: none).
 void ReadCuts(const fs::path& run_dir, ViewSample* s) {
   const fs::path path = RunLayout{run_dir}.reports_dir() / (s->id + ".json");
-  std::ifstream f(path);
-  if (!f) return;
-  json report;
-  try {
-    report = json::parse(f);
-  } catch (const std::exception& e) {
-    throw Error(path.string() + ": malformed JSON (" + e.what() + ")");
-  }
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  const json report = io::ReadJsonFile(path);
   const json& trim = Field(report, "trim");
   const json& cuts = Field(trim, "cuts");
   if (!cuts.is_array()) return;
@@ -259,12 +255,7 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
     if (it == members.end()) throw Error(where + ": no member " + s.key + "." + name);
     return it->second;
   };
-  json meta;
-  try {
-    meta = json::parse(member("json"));
-  } catch (const json::exception& e) {
-    throw Error(where + ".json: malformed JSON (" + e.what() + ")");
-  }
+  const json meta = io::ParseJson(member("json"), where + ".json");
   s.fps = meta.value("fps", 0.0);
   if (!(s.fps > 0)) throw Error(where + ".json: no positive fps");
   const retarget::RobotModel& model = robot.model;

@@ -37,7 +37,9 @@
 #include "curation/core/stage_registry.h"
 #include "curation/job_config.h"
 #include "curation/runner.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/json_file.h"
 #include "retarget/stages/losses/loss_registry.h"
 #include "tools/ikeer/bench_process.h"
 #include "tools/ikeer/bench_report.h"
@@ -167,9 +169,7 @@ std::string Tail(const fs::path& log, size_t lines) {
 }
 
 int64_t CorpusFrames(const fs::path& corpus) {
-  std::ifstream in(corpus / "defects.json");
-  if (!in) throw Error("bench: " + (corpus / "defects.json").string() + " is missing");
-  const nlohmann::json truth = nlohmann::json::parse(in);
+  const nlohmann::json truth = io::ReadJsonFile(corpus / "defects.json");
   int64_t frames = 0;
   for (const auto& s : truth.at("sequences")) frames += s.at("frames").get<int64_t>();
   return frames;
@@ -317,9 +317,7 @@ int RunBench(const Args& args) {
 
   std::cout << "\n" << bench::FormatBenchReport(report);
   if (!args.json.empty()) {
-    std::ofstream out(args.json);
-    out << bench::BenchReportJson(report).dump(2) << "\n";
-    if (!out) throw Error("bench: cannot write --json " + args.json);
+    io::WriteFileAtomically(args.json, bench::BenchReportJson(report).dump(2) + "\n");
     std::cout << "figures: " << args.json << "\n";
   }
   return cli::kExitOk;
