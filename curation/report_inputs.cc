@@ -7,24 +7,13 @@
 
 #include "curation/run_layout.h"
 #include "io/error.h"
+#include "io/json_file.h"
 
 namespace ikeer::curation {
 namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-json ReadJsonFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  try {
-    return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throw Error(path.string() + ": malformed JSON: " + e.what());
-  }
-}
 
 void CheckRow(const json& row, const std::string& where) {
   if (!row.is_object()) throw Error(where + ": expected a JSON object per line");
@@ -41,25 +30,23 @@ void CheckRow(const json& row, const std::string& where) {
   }
 }
 
-std::vector<json> ReadJsonl(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open (run `ikeer merge` on the folder first?)");
+std::vector<json> ReadListing(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    throw Error(path.string() + ": cannot open (run `ikeer merge` on the folder first?)");
+  }
   std::vector<json> rows;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::string where = path.string() + ":" + std::to_string(number);
-    json row;
-    try {
-      row = json::parse(line);
-    } catch (const json::parse_error& e) {
-      throw Error(where + ": malformed JSON line: " + e.what());
-    }
-    CheckRow(row, where);
-    rows.push_back(std::move(row));
+  for (io::JsonLine& line : io::ReadJsonLines(path)) {
+    CheckRow(line.value, line.where);
+    rows.push_back(std::move(line.value));
   }
   return rows;
+}
+
+json ReadObject(const fs::path& path) {
+  json j = io::ReadJsonFile(path);
+  if (!j.is_object()) throw Error(path.string() + ": expected a JSON object");
+  return j;
 }
 
 }  // namespace
@@ -91,21 +78,16 @@ ReportInputs LoadReportInputs(const fs::path& out_dir) {
   const RunLayout layout{out_dir};
   std::error_code ec;
   if (!fs::is_directory(out_dir, ec)) throw Error(out_dir.string() + ": no such folder");
-  if (!fs::exists(layout.run_json(), ec)) {
-    throw Error(out_dir.string() + ": not a run folder (no run.json)");
-  }
   ReportInputs in;
   in.out_dir = out_dir;
-  in.run = ReadJsonFile(layout.run_json());
-  if (!in.run.is_object()) throw Error(layout.run_json().string() + ": expected a JSON object");
+  in.run = ReadRunInfo(layout);
   const fs::path stats = out_dir / "stats.json";
   if (!fs::exists(stats, ec)) {
     throw Error(stats.string() + ": missing (run `ikeer merge " + out_dir.string() + "` first)");
   }
-  in.stats = ReadJsonFile(stats);
-  if (!in.stats.is_object()) throw Error(stats.string() + ": expected a JSON object");
-  in.manifest = ReadJsonl(out_dir / "manifest.jsonl");
-  in.rejected = ReadJsonl(out_dir / "rejected.jsonl");
+  in.stats = ReadObject(stats);
+  in.manifest = ReadListing(out_dir / "manifest.jsonl");
+  in.rejected = ReadListing(out_dir / "rejected.jsonl");
   // `ikeer workspace` outputs, when the folder has them.
   const fs::path svg = out_dir / "workspace" / "workspace.svg";
   if (fs::exists(svg, ec)) {
@@ -126,8 +108,7 @@ ReportInputs LoadReportInputs(const fs::path& out_dir) {
   }
   const fs::path ws_json = out_dir / "workspace" / "workspace.json";
   if (fs::exists(ws_json, ec)) {
-    in.workspace = ReadJsonFile(ws_json);
-    if (!in.workspace.is_object()) throw Error(ws_json.string() + ": expected a JSON object");
+    in.workspace = ReadObject(ws_json);
   }
   return in;
 }

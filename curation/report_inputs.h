@@ -11,12 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "curation/run_info.h"
+
 namespace ikeer::curation {
 
 // The parsed inputs of a report. Rows keep the order of the files (the merge sorts by id).
 struct ReportInputs {
   std::filesystem::path out_dir;
-  nlohmann::json run;                    // run.json
+  RunInfo run;                           // run.json
   nlohmann::json stats;                  // stats.json
   std::vector<nlohmann::json> manifest;  // manifest.jsonl rows (kept sequences)
   std::vector<nlohmann::json> rejected;  // rejected.jsonl rows (dropped and failed)
@@ -27,10 +29,10 @@ struct ReportInputs {
 };
 
 // Reads and checks a run folder. Throws ikeer::Error naming the path when it is not a run
-// folder (no run.json) or a listing is missing, and "<file>:<line>: ..." when a JSONL line is
-// malformed or a row lacks what the report needs (a string "id", an object "metrics"), and
-// when workspace/workspace.svg is not one <svg> element or workspace/workspace.json is not a
-// JSON object.
+// folder (no run.json; ReadRunInfo's errors for a bad one) or a listing is missing, and
+// "<file>:<line>: ..." when a JSONL line is malformed or a row lacks what the report needs (a
+// string "id", an object "metrics"), and when workspace/workspace.svg is not one <svg> element or
+// workspace/workspace.json is not a JSON object.
 ReportInputs LoadReportInputs(const std::filesystem::path& out_dir);
 
 // Checked reads: a missing member counts as null (0 for numbers: older or partial stats), a

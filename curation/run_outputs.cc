@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <tuple>
 
+#include "curation/run_info.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 
@@ -185,18 +184,9 @@ void Accumulate(const Ledger& ledger, Accumulator* acc, std::vector<std::string>
   });
 }
 
-// Whether run.json's config has the trim policy on (the `trim` key is only there then).
+// Whether run.json's config has the trim policy on (a folder without run.json: no).
 bool UsesTrimPolicy(const RunLayout& layout) {
-  std::error_code ec;
-  if (!std::filesystem::exists(layout.run_json(), ec)) return false;
-  try {
-    std::ifstream in(layout.run_json());
-    const json run = json::parse(in);
-    return run.value("config", json::object()).value("trim", json::object()).value("policy", "") ==
-           "trim";
-  } catch (const std::exception&) {
-    return false;  // a broken run.json is reported by the runner, not here
-  }
+  return IsRunFolder(layout) && ReadRunInfo(layout).UsesTrimPolicy();
 }
 
 std::string JoinLines(const std::vector<std::string>& lines) {

@@ -16,6 +16,7 @@
 #include "curation/ledger.h"
 #include "curation/ordered_parallel.h"
 #include "curation/progress.h"
+#include "curation/run_info.h"
 #include "curation/run_layout.h"
 #include "curation/run_log.h"
 #include "curation/run_outputs.h"
@@ -32,81 +33,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-// Flattens nested JSON into "a.b[2].c" -> value, to say what changed between two configs.
-void Flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
-    }
-  } else if (j.is_array() && !j.empty() && (j[0].is_object() || j[0].is_array())) {
-    for (size_t i = 0; i < j.size(); ++i) {
-      Flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
-    }
-  } else {
-    (*out)[prefix] = j.dump();
-  }
-}
-
-std::string DescribeChanges(const json& before, const json& after) {
-  std::map<std::string, std::string> a, b;
-  Flatten(before, "", &a);
-  Flatten(after, "", &b);
-  std::string out;
-  int n = 0;
-  for (const auto& [k, v] : b) {
-    auto it = a.find(k);
-    if (it == a.end()) {
-      out += "\n  " + k + ": (absent) -> " + v;
-      ++n;
-    } else if (it->second != v) {
-      out += "\n  " + k + ": " + it->second + " -> " + v;
-      ++n;
-    }
-    if (n >= 20) break;
-  }
-  for (const auto& [k, v] : a) {
-    if (n >= 20) break;
-    if (!b.count(k)) {
-      out += "\n  " + k + ": " + v + " -> (absent)";
-      ++n;
-    }
-  }
-  return out;
-}
-
-// run.json: written once by the first task to start (atomically, never overwritten unless
-// --restart), checked by every later start.
-void CheckOrWriteRunJson(const RunLayout& layout, const json& info, bool restart) {
-  const fs::path path = layout.run_json();
-  if (fs::exists(path) && !restart) {
-    json old;
-    try {
-      std::ifstream in(path);
-      old = json::parse(in);
-    } catch (const std::exception& e) {
-      throw Error(path.string() + ": unreadable (" + e.what() +
-                  "); use --restart to start this output folder over");
-    }
-    std::string why;
-    for (const char* key : {"ikeer_version", "config_hash", "robot_hash", "num_tasks"}) {
-      if (old.value(key, json()) != info.value(key, json())) {
-        why += std::string("\n ") + key + ": " + old.value(key, json()).dump() + " -> " +
-               info.value(key, json()).dump();
-      }
-    }
-    if (!why.empty()) {
-      const std::string changes = DescribeChanges(old.value("config", json::object()),
-                                                  info.value("config", json::object()));
-      throw ConfigError({{path.string(), 0, "",
-                          "this output folder holds a run with different settings; refusing to "
-                          "resume into it (use --restart to start over, or another --out):" +
-                              why + (changes.empty() ? "" : "\n changed settings:" + changes)}});
-    }
-    return;
-  }
-  io::WriteFileAtomically(path, info.dump(2) + "\n");
-}
 
 void ClearTask(const RunLayout& layout, int task) {
   std::error_code ec;
@@ -250,15 +176,9 @@ RunSummary RunJob(const RunOptions& options, JobRegistries registries) {
     throw ConfigError({{job.file, 0, options.out_dir.empty() ? "output.dir" : "--out", e.what()}});
   }
   const std::string config_hash = job.Hash();
-  json run_info = {{"ikeer_version", IKEER_VERSION},
-                   {"config_hash", config_hash},
-                   {"robot_hash", resources.robot_hash},
-                   {"num_tasks", options.num_tasks},
-                   {"job_file", job.file},
-                   {"job_name", job.name},
-                   {"config", job.SemanticJson()}};
+  const RunInfo run_info = MakeRunInfo(job, resources.robot_hash, options.num_tasks);
   if (options.restart) ClearTask(layout, task);
-  CheckOrWriteRunJson(layout, run_info, options.restart);
+  CheckOrWriteRunInfo(layout, run_info, options.restart);
 
   const std::unique_ptr<Ledger> ledger =
       OpenTaskLedger(layout, task, options.num_tasks, config_hash);

@@ -1,7 +1,6 @@
 #include "curation/eval/eval_runner.h"
 
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -11,9 +10,12 @@
 #include "curation/html_report.h"
 #include "curation/job_config.h"
 #include "curation/open_job.h"
+#include "curation/run_info.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
 #include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/json_file.h"
 #include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 
@@ -48,30 +50,29 @@ std::string Where(size_t i) { return "variants[" + std::to_string(i) + "]"; }
 // Settings of an earlier run in `run_dir` that RunJob would refuse to resume (checked here so
 // the refusal comes before any variant runs). Empty when it may resume.
 std::string ResumeConflict(const fs::path& run_dir, const JobConfig& job) {
-  const fs::path path = RunLayout{run_dir}.run_json();
-  if (!fs::exists(path)) return "";
-  json old;
+  const RunLayout layout{run_dir};
+  if (!IsRunFolder(layout)) return "";
+  RunInfo old;
   try {
-    std::ifstream in(path);
-    old = json::parse(in);
-  } catch (const std::exception& e) {
-    return path.string() + " is unreadable (" + e.what() + "); use --restart";
+    old = ReadRunInfo(layout);
+  } catch (const Error& e) {
+    return std::string(e.what()) + "; use --restart";
   }
-  const std::string hash = old.value("config_hash", "");
-  if (hash != job.Hash()) {
+  if (old.config_hash != job.Hash()) {
     return run_dir.string() + " holds a run of this variant with other settings (config hash " +
-           hash.substr(0, 12) + ", now " + job.Hash().substr(0, 12) +
+           old.config_hash.substr(0, 12) + ", now " + job.Hash().substr(0, 12) +
            "); use --restart to start it over, or another --out";
   }
   return "";
 }
 
-// fps of a complete run from its stats.json: frames ÷ stage seconds summed over workers.
+// fps of a complete run from its stats.json: frames ÷ stage seconds summed over workers (0 when
+// stats.json is missing or lacks them).
 double StatsFps(const fs::path& run_dir) {
-  std::ifstream in(run_dir / "stats.json");
-  if (!in) return 0.0;
-  const json stats = json::parse(in, nullptr, false);
-  if (stats.is_discarded() || !stats.contains("frames") || !stats.contains("stages")) return 0.0;
+  const fs::path path = run_dir / "stats.json";
+  if (!fs::exists(path)) return 0.0;
+  const json stats = io::ReadJsonFile(path);
+  if (!stats.contains("frames") || !stats.contains("stages")) return 0.0;
   double seconds = 0.0;
   for (const json& s : stats["stages"]) seconds += s.value("seconds", 0.0);
   const double frames = stats["frames"].value("in", 0.0);

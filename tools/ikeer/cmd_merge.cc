@@ -1,10 +1,9 @@
 // `ikeer merge OUT`: combine the tasks of a sharded run into the global listings.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "curation/html_report.h"
+#include "curation/run_info.h"
 #include "curation/run_layout.h"
 #include "curation/run_outputs.h"
 #include "tools/ikeer/command.h"
@@ -19,12 +18,11 @@ cli::Action Setup(CLI::App* sub) {
   sub->add_option("out", *out, "output folder of a (sharded) run")->required();
   return [out]() -> int {
     const curation::RunLayout layout{fs::absolute(*out)};
-    if (!fs::exists(layout.run_json())) {
+    if (!curation::IsRunFolder(layout)) {
       std::cerr << "ikeer merge: " << layout.root.string() << ": no run.json (not a run folder)\n";
       return cli::kExitConfigError;
     }
-    std::ifstream in(layout.run_json());
-    const int num_tasks = nlohmann::json::parse(in).value("num_tasks", 1);
+    const int num_tasks = curation::ReadRunInfo(layout).num_tasks;
     curation::MergeResult r = curation::MergeRun(layout, num_tasks);
     const auto report = curation::WriteHtmlReport(layout.root);
     std::cout << "merged " << num_tasks << " task(s): kept " << r.kept << " (" << r.samples

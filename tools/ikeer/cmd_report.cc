@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "curation/html_report.h"
+#include "curation/run_info.h"
 #include "tools/ikeer/command.h"
 
 namespace {
@@ -27,7 +28,7 @@ cli::Action Setup(CLI::App* sub) {
       ->capture_default_str();
   return [args]() -> int {
     const fs::path out = args->out;
-    if (!fs::exists(out / "run.json")) {
+    if (!curation::IsRunFolder(curation::RunLayout{out})) {
       std::cerr << "ikeer report: " << fs::absolute(out).string()
                 << ": no run.json (not a run folder)\n";
       return cli::kExitConfigError;

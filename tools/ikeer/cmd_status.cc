@@ -1,10 +1,10 @@
 // `ikeer status OUT`: how far a run is — counts per state and per drop reason, what is left.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
+#include <map>
 
 #include "curation/ledger.h"
+#include "curation/run_info.h"
 #include "curation/run_layout.h"
 #include "curation/run_outputs.h"
 #include "tools/ikeer/command.h"
@@ -19,17 +19,15 @@ cli::Action Setup(CLI::App* sub) {
   sub->add_option("out", *out, "output folder of a run")->required();
   return [out]() -> int {
     const curation::RunLayout layout{fs::absolute(*out)};
-    if (!fs::exists(layout.run_json())) {
+    if (!curation::IsRunFolder(layout)) {
       std::cerr << "ikeer status: " << layout.root.string() << ": no run.json (not a run folder)\n";
       return cli::kExitConfigError;
     }
-    std::ifstream in(layout.run_json());
-    const nlohmann::json run = nlohmann::json::parse(in);
-    const int num_tasks = run.value("num_tasks", 1);
+    const curation::RunInfo run = curation::ReadRunInfo(layout);
+    const int num_tasks = run.num_tasks;
     std::cout << "run: " << layout.root.string() << "\n"
-              << "  job " << run.value("job_name", "") << " (" << run.value("job_file", "")
-              << "), config " << run.value("config_hash", "").substr(0, 12) << ", " << num_tasks
-              << " task(s)\n";
+              << "  job " << run.job_name << " (" << run.job_file << "), config "
+              << run.config_hash.substr(0, 12) << ", " << num_tasks << " task(s)\n";
     int64_t totals[4] = {0, 0, 0, 0};
     std::map<std::string, int64_t> reasons;
     for (int t = 0; t < num_tasks; ++t) {

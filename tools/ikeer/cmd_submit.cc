@@ -8,6 +8,7 @@
 #include "curation/builtins/builtin_stages.h"
 #include "curation/core/diagnostics.h"
 #include "curation/job_config.h"
+#include "curation/run_info.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
 #include "curation/slurm_submit.h"
@@ -33,27 +34,25 @@ struct Args {
 // A folder that already holds a run must be resumed with the same settings, or every task
 // would refuse to start; say so now rather than in N task logs.
 void CheckResumable(const curation::RunLayout& layout, const std::string& config_hash, int tasks) {
-  if (!fs::exists(layout.run_json())) return;
-  nlohmann::json run;
+  if (!curation::IsRunFolder(layout)) return;
+  curation::RunInfo run;
   try {
-    std::ifstream in(layout.run_json());
-    run = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
+    run = curation::ReadRunInfo(layout);
+  } catch (const Error& e) {
+    throw curation::ConfigError({{layout.run_json().string(), 0, "", e.what()}});
+  }
+  if (run.num_tasks != tasks) {
     throw curation::ConfigError(
-        {{layout.run_json().string(), 0, "", std::string("unreadable: ") + e.what()}});
+        {{layout.run_json().string(), 0, "--tasks",
+          "this output folder holds a run of " + std::to_string(run.num_tasks) +
+              " task(s); resume it with --tasks " + std::to_string(run.num_tasks) +
+              ", or choose another --out"}});
   }
-  const int old_tasks = run.value("num_tasks", 1);
-  if (old_tasks != tasks) {
-    throw curation::ConfigError({{layout.run_json().string(), 0, "--tasks",
-                                  "this output folder holds a run of " + std::to_string(old_tasks) +
-                                      " task(s); resume it with --tasks " +
-                                      std::to_string(old_tasks) + ", or choose another --out"}});
-  }
-  if (run.value("config_hash", "") != config_hash) {
+  if (run.config_hash != config_hash) {
     throw curation::ConfigError(
         {{layout.run_json().string(), 0, "",
           "this output folder holds a run with different settings (config hash " +
-              run.value("config_hash", "").substr(0, 12) + ", now " + config_hash.substr(0, 12) +
+              run.config_hash.substr(0, 12) + ", now " + config_hash.substr(0, 12) +
               "); choose another --out (`ikeer run` explains what changed)"}});
   }
 }

@@ -39,6 +39,7 @@
 #include "curation/core/sequence.h"
 #include "curation/job_config.h"
 #include "curation/open_job.h"
+#include "curation/run_info.h"
 #include "curation/run_layout.h"
 #include "curation/runner.h"
 #include "curation/svg_chart.h"
@@ -495,7 +496,7 @@ int Run(const Args& args) {
               << s["reason"].get<std::string>() << "\n";
   }
   std::cout << (dir / "workspace.svg").string() << "\n";
-  if (fs::exists(out / "run.json")) {
+  if (curation::IsRunFolder(curation::RunLayout{out})) {
     std::cout << "run `ikeer report " << out.string() << "` to show it in the run report\n";
   }
   return cli::kExitOk;

@@ -15,6 +15,7 @@
 #include "curation/html_report.h"
 #include "curation/job_config.h"
 #include "curation/open_job.h"
+#include "curation/run_info.h"
 #include "io/error.h"
 #include "retarget/collision_model.h"
 #include "retarget/keypoint_map.h"
@@ -52,14 +53,14 @@ std::unique_ptr<curation::Params> StageParams(const curation::OpenedJob& job,
   return std::make_unique<curation::Params>(curation::DefaultParams(info->params));
 }
 
-std::unique_ptr<RunJob> OpenRunJob(const fs::path& run_dir, const json& run_info) {
+std::unique_ptr<RunJob> OpenRunJob(const fs::path& run_dir, const curation::RunInfo& run_info) {
   auto r = std::make_unique<RunJob>();
   curation::OpenJobOptions options;
-  options.config_file = run_info.value("job_file", "");
+  options.config_file = run_info.job_file;
   options.out_dir = run_dir.string();
   // The run's corpus and body model as run.json records them (a run is often made with
   // --set corpus.path=...), as overrides of the job file (scalars as raw text, lists as YAML).
-  const json& config = run_info.value("config", json::object());
+  const json& config = run_info.config;
   const json& corpus = config.value("corpus", json::object());
   if (corpus.value("path", "") != "") {
     options.overrides.push_back("corpus.path=" + corpus["path"].get<std::string>());
@@ -85,7 +86,7 @@ std::unique_ptr<RunJob> OpenRunJob(const fs::path& run_dir, const json& run_info
     options.open_corpus = false;
     r->job = curation::OpenJob(curation::BuiltinRegistries(), options);
   }
-  if (r->job.config.Hash() != run_info.value("config_hash", "")) {
+  if (r->job.config.Hash() != run_info.config_hash) {
     r->note = "the job file " + options.config_file +
               " changed since the run (its config hash differs): the human skeleton is rebuilt "
               "with the job as it is now";
@@ -201,7 +202,7 @@ class HumanSource {
 
 curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
   const fs::path& dir = options.run_dir;
-  if (!fs::is_regular_file(dir / "run.json")) {
+  if (!curation::IsRunFolder(curation::RunLayout{dir})) {
     throw curation::ConfigError({{dir.string(), 0, "", "no run.json (not a run folder)"}});
   }
   const curation::ReportInputs inputs = curation::LoadReportInputs(dir);
@@ -210,7 +211,7 @@ curation::view::ViewRun BuildViewRun(const ViewBuildOptions& options) {
   const retarget::RobotModel& model = robot.model;
 
   curation::view::ViewRun view;
-  view.title = inputs.run.value("job_name", dir.filename().string());
+  view.title = inputs.run.job_name;
   view.note = job->note;
   std::unique_ptr<retarget::CollisionModel> collision;
   if (!robot.collision_path.empty()) {
