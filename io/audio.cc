@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/resample.h"
 
@@ -191,11 +192,7 @@ void WriteWavFloat(const std::string& path, const Audio& audio) {
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(path + ": cannot open for writing");
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw Error(path + ": write failed");
+  WriteFileAtomically(path, bytes);
 }
 
 }  // namespace ikeer::io

@@ -52,7 +52,7 @@ Audio DecodeAudio(std::string_view bytes, const std::string& source,
 // 32-bit float mono WAV bytes of `audio` (deterministic; see above).
 std::string EncodeWavFloat(const Audio& audio);
 
-// Writes EncodeWavFloat(audio) to `path` (errors name the path).
+// Writes EncodeWavFloat(audio) to `path` atomically (io/atomic_file.h; errors name the path).
 void WriteWavFloat(const std::string& path, const Audio& audio);
 
 }  // namespace ikeer::io

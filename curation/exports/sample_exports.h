@@ -51,9 +51,10 @@ ExportSettings MakeExportSettings(const std::vector<std::string>& formats, bool 
                                   double tracking_fps, const retarget::RobotDescription* robot);
 
 // Removes what a killed run left half-written in the export folders under `out`
-// (WriteFileAtomic's ".<key>.<ext>.tmp-<pid>" files) for the sequences `ids` that this task is
-// about to process — only those, since other tasks of a sharded run may be writing theirs right
-// now. Finished files stay: they are rewritten, byte-identically, when their sequence is redone.
+// (io::WriteFileAtomically's ".<key>.<ext>.tmp-<pid>-<n>" files) for the sequences `ids` that
+// this task is about to process — only those, since other tasks of a sharded run may be writing
+// theirs right now. Finished files stay: they are rewritten, byte-identically, when their sequence
+// is redone.
 void RemoveStaleExportTemporaries(const std::filesystem::path& out,
                                   const std::vector<std::string>& ids);
 
