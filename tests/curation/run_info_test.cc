@@ -20,19 +20,11 @@ using ikeer::testing::ReadTextFile;
 using ikeer::testing::ScratchDir;
 using ikeer::testing::WriteTextFile;
 using nlohmann::json;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
+using ::testing::ThrowsMessage;
 namespace fs = std::filesystem;
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 RunInfo Sample() {
   RunInfo info;
@@ -132,12 +124,12 @@ TEST(RunInfoTest, IncompatibleStartNamesTheChangedKeys) {
 
   RunInfo tasks = Sample();
   tasks.num_tasks = 3;
-  EXPECT_THAT(ErrorOf([&] { CheckOrWriteRunInfo(layout, tasks, false); }),
-              HasSubstr("num_tasks: 2 -> 3"));
+  EXPECT_THAT([&] { CheckOrWriteRunInfo(layout, tasks, false); },
+              ThrowsMessage<Error>(HasSubstr("num_tasks: 2 -> 3")));
   RunInfo robot = Sample();
   robot.robot_hash = "d00d";
-  EXPECT_THAT(ErrorOf([&] { CheckOrWriteRunInfo(layout, robot, false); }),
-              HasSubstr("robot_hash: \"feed\" -> \"d00d\""));
+  EXPECT_THAT([&] { CheckOrWriteRunInfo(layout, robot, false); },
+              ThrowsMessage<Error>(HasSubstr("robot_hash: \"feed\" -> \"d00d\"")));
 
   // --restart starts the folder over with the new settings.
   CheckOrWriteRunInfo(layout, tasks, /*restart=*/true);
@@ -147,38 +139,43 @@ TEST(RunInfoTest, IncompatibleStartNamesTheChangedKeys) {
 TEST(RunInfoTest, BadRunJsonNamesTheFileAndTheMember) {
   ScratchDir dir("run-info");
   const RunLayout layout{dir.path()};
-  EXPECT_EQ(ErrorOf([&] { ReadRunInfo(layout); }),
-            dir.path().string() + ": not a run folder (no run.json)");
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(dir.path().string() + ": not a run folder (no run.json)"));
 
   const std::string path = layout.run_json().string();
   json j = ToJson(Sample());
   j.erase("robot_hash");
   WriteTextFile(layout.run_json(), j.dump());
-  EXPECT_THAT(ErrorOf([&] { ReadRunInfo(layout); }), HasSubstr(path + ": no \"robot_hash\""));
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(HasSubstr(path + ": no \"robot_hash\"")));
 
   j = ToJson(Sample());
   j["num_tasks"] = "2";
   WriteTextFile(layout.run_json(), j.dump());
-  EXPECT_THAT(ErrorOf([&] { ReadRunInfo(layout); }), HasSubstr(path + ": \"num_tasks\" is not"));
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(HasSubstr(path + ": \"num_tasks\" is not")));
   j["num_tasks"] = 0;
   WriteTextFile(layout.run_json(), j.dump());
-  EXPECT_THAT(ErrorOf([&] { ReadRunInfo(layout); }), HasSubstr(path + ": \"num_tasks\" is not"));
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(HasSubstr(path + ": \"num_tasks\" is not")));
 
   j = ToJson(Sample());
   j["config"] = json::array();
   WriteTextFile(layout.run_json(), j.dump());
-  EXPECT_THAT(ErrorOf([&] { ReadRunInfo(layout); }),
-              HasSubstr(path + ": \"config\" is not an object"));
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(HasSubstr(path + ": \"config\" is not an object")));
 
   WriteTextFile(layout.run_json(), "[1, 2]");
-  EXPECT_THAT(ErrorOf([&] { ReadRunInfo(layout); }), HasSubstr(path + ": expected a JSON object"));
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(HasSubstr(path + ": expected a JSON object")));
 
   // Malformed: the reader's error; a start is refused with the way out.
   WriteTextFile(layout.run_json(), "{\"config_hash\": ");
-  EXPECT_THAT(ErrorOf([&] { ReadRunInfo(layout); }), HasSubstr(path + ": malformed JSON at byte"));
-  const std::string start = ErrorOf([&] { CheckOrWriteRunInfo(layout, Sample(), false); });
-  EXPECT_THAT(start, HasSubstr(path + ": malformed JSON"));
-  EXPECT_THAT(start, HasSubstr("use --restart"));
+  EXPECT_THAT([&] { ReadRunInfo(layout); },
+              ThrowsMessage<Error>(HasSubstr(path + ": malformed JSON at byte")));
+  EXPECT_THAT([&] { CheckOrWriteRunInfo(layout, Sample(), false); },
+              ThrowsMessage<Error>(
+                  AllOf(HasSubstr(path + ": malformed JSON"), HasSubstr("use --restart"))));
 }
 
 }  // namespace

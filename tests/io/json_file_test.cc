@@ -19,18 +19,10 @@ namespace {
 using ikeer::testing::ScratchDir;
 using ikeer::testing::WriteTextFile;
 using nlohmann::json;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 namespace fs = std::filesystem;
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST(JsonFileTest, ReadsAFileWhole) {
   ScratchDir dir("json-file");
@@ -45,31 +37,36 @@ TEST(JsonFileTest, MalformedFileNamesTheFileAndTheByte) {
   const fs::path path = dir / "run.json";
   // The second comma is the 9th byte: {"a": 1,,
   WriteTextFile(path, "{\"a\": 1,, \"b\": 2}");
-  const std::string e = ErrorOf([&] { ReadJsonFile(path); });
-  EXPECT_THAT(e, HasSubstr(path.string() + ": malformed JSON at byte 9: "));
-  EXPECT_THAT(e, HasSubstr("syntax error"));  // nlohmann's own message follows
+  // nlohmann's own message follows the position.
+  EXPECT_THAT([&] { ReadJsonFile(path); },
+              ThrowsMessage<Error>(AllOf(HasSubstr(path.string() + ": malformed JSON at byte 9: "),
+                                         HasSubstr("syntax error"))));
 
   // Cut short: parsing stops at the end of the 7 bytes.
   WriteTextFile(path, "{\"a\": ");
-  EXPECT_THAT(ErrorOf([&] { ReadJsonFile(path); }),
-              HasSubstr(path.string() + ": malformed JSON at byte 7: "));
+  EXPECT_THAT([&] { ReadJsonFile(path); },
+              ThrowsMessage<Error>(HasSubstr(path.string() + ": malformed JSON at byte 7: ")));
   // Empty, and a second value after the first: both malformed, not a silent null or prefix.
   WriteTextFile(path, "");
-  EXPECT_THAT(ErrorOf([&] { ReadJsonFile(path); }), HasSubstr(path.string() + ": malformed JSON"));
+  EXPECT_THAT([&] { ReadJsonFile(path); },
+              ThrowsMessage<Error>(HasSubstr(path.string() + ": malformed JSON")));
   WriteTextFile(path, "{} {}");
-  EXPECT_THAT(ErrorOf([&] { ReadJsonFile(path); }),
-              HasSubstr(path.string() + ": malformed JSON at byte 4: "));
+  EXPECT_THAT([&] { ReadJsonFile(path); },
+              ThrowsMessage<Error>(HasSubstr(path.string() + ": malformed JSON at byte 4: ")));
 }
 
 TEST(JsonFileTest, UnreadableFileNamesTheFileAndWhy) {
   ScratchDir dir("json-file");
-  EXPECT_EQ(ErrorOf([&] { ReadJsonFile(dir / "absent.json"); }),
-            (dir / "absent.json").string() + ": cannot open: No such file or directory");
-  EXPECT_EQ(ErrorOf([&] { ReadJsonLines(dir / "absent.jsonl"); }),
-            (dir / "absent.jsonl").string() + ": cannot open: No such file or directory");
+  EXPECT_THAT([&] { ReadJsonFile(dir / "absent.json"); },
+              ThrowsMessage<Error>((dir / "absent.json").string() +
+                                   ": cannot open: No such file or directory"));
+  EXPECT_THAT([&] { ReadJsonLines(dir / "absent.jsonl"); },
+              ThrowsMessage<Error>((dir / "absent.jsonl").string() +
+                                   ": cannot open: No such file or directory"));
   fs::create_directories(dir / "folder.json");
-  EXPECT_EQ(ErrorOf([&] { ReadJsonFile(dir / "folder.json"); }),
-            (dir / "folder.json").string() + ": cannot open: it is a folder");
+  EXPECT_THAT(
+      [&] { ReadJsonFile(dir / "folder.json"); },
+      ThrowsMessage<Error>((dir / "folder.json").string() + ": cannot open: it is a folder"));
 }
 
 TEST(JsonFileTest, JsonLinesSkipBlankLinesButCountThem) {
@@ -97,18 +94,21 @@ TEST(JsonFileTest, MalformedJsonLineNamesFileLineAndByte) {
   const fs::path path = dir / "rejected.jsonl";
   // Line 3 (after a blank line 2) is cut short after its 13 bytes.
   WriteTextFile(path, "{\"id\": \"r01\"}\n\n{\"id\": \"r02\"\n{\"id\": \"r03\"}\n");
-  EXPECT_THAT(ErrorOf([&] { ReadJsonLines(path); }),
-              HasSubstr(path.string() + ":3: malformed JSON line at byte 13: "));
+  EXPECT_THAT(
+      [&] { ReadJsonLines(path); },
+      ThrowsMessage<Error>(HasSubstr(path.string() + ":3: malformed JSON line at byte 13: ")));
   // Two values on one line are one malformed line, not two rows.
   WriteTextFile(path, "{} {}\n");
-  EXPECT_THAT(ErrorOf([&] { ReadJsonLines(path); }),
-              HasSubstr(path.string() + ":1: malformed JSON line at byte 4: "));
+  EXPECT_THAT(
+      [&] { ReadJsonLines(path); },
+      ThrowsMessage<Error>(HasSubstr(path.string() + ":1: malformed JSON line at byte 4: ")));
 }
 
 TEST(JsonFileTest, ParseJsonNamesItsContext) {
   EXPECT_EQ(ParseJson("{\"fps\": 30}", "shard.tar: sample k.json"), json({{"fps", 30}}));
-  EXPECT_THAT(ErrorOf([] { ParseJson("{\"fps\": }", "shard.tar: sample k.json"); }),
-              HasSubstr("shard.tar: sample k.json: malformed JSON at byte 9: "));
+  EXPECT_THAT(
+      [] { ParseJson("{\"fps\": }", "shard.tar: sample k.json"); },
+      ThrowsMessage<Error>(HasSubstr("shard.tar: sample k.json: malformed JSON at byte 9: ")));
 }
 
 }  // namespace
