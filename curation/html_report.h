@@ -23,6 +23,11 @@
 //  - "worst" is the highest value, except for metrics whose name contains "ncc", "align" or
 //    "diversity" (higher is better), where it is the lowest. Ties go to the smaller id.
 //
+// Its parts: report_inputs.h reads and checks the folder, report_statistics.h computes the
+// numbers, report_sections.h renders each section (one file per section, sharing
+// report_page.h), report_sequence_plots.h draws the per-sample plots; this file puts the page
+// together and writes it.
+//
 // The page is a pure function of the input files and the options: the same run gives the same
 // bytes (no clock, no absolute paths; links are relative to the page's folder).
 //

@@ -119,15 +119,16 @@ std::string FunnelSection(const ReportPage& page) {
     }
     bars.push_back(std::move(bar));
 
-    table +=
-        "<tr data-stage=\"" + EscapeXml(name) + "\">" + Td(EscapeXml(name)) + Num(in) + Num(kept) +
-        Num(dropped) + Td(drop_list.empty() ? "" : "<ul class=\"reasons\">" + drop_list + "</ul>") +
-        (any_trim ? Td(trim_list.empty() ? "" : "<ul class=\"reasons\">" + trim_list + "</ul>")
-                  : std::string()) +
-        Num(failed) + Td(fail_list.empty() ? "" : "<ul class=\"reasons\">" + fail_list + "</ul>") +
-        Td(FormatFixed(seconds, 2), "num") +
-        Td(in > 0 ? FormatFixed(1000.0 * seconds / static_cast<double>(in), 1) : "–", "num") +
-        "</tr>\n";
+    table += "<tr data-stage=\"" + EscapeXml(name) + "\">" + Td(EscapeXml(name)) + CountCell(in) +
+             CountCell(kept) + CountCell(dropped) +
+             Td(drop_list.empty() ? "" : "<ul class=\"reasons\">" + drop_list + "</ul>") +
+             (any_trim ? Td(trim_list.empty() ? "" : "<ul class=\"reasons\">" + trim_list + "</ul>")
+                       : std::string()) +
+             CountCell(failed) +
+             Td(fail_list.empty() ? "" : "<ul class=\"reasons\">" + fail_list + "</ul>") +
+             Td(FormatFixed(seconds, 2), "num") +
+             Td(in > 0 ? FormatFixed(1000.0 * seconds / static_cast<double>(in), 1) : "–", "num") +
+             "</tr>\n";
   }
   table += "</table>\n";
   h += "<p>Each bar is the sequences that reached the stage: <span class=\"swatch\" "

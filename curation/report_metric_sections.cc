@@ -15,7 +15,7 @@ namespace ikeer::curation {
 using nlohmann::json;
 
 // Per-sample time plots when the run has few samples (ReportOptions::sequence_plots_max);
-// sets plots_shown so Metrics() lists values instead of drawing one-bar histograms.
+// sets *plots_shown so MetricsSection lists values instead of drawing one-bar histograms.
 std::string SequencesSection(const ReportPage& page, bool* plots_shown) {
   const auto samples = view::ManifestSamples(page.in().manifest);
   if (samples.empty() || static_cast<int>(samples.size()) > page.opt().sequence_plots_max)

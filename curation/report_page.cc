@@ -37,7 +37,7 @@ std::string UrlPath(const std::string& path) {
 std::string Td(const std::string& html, const std::string& cls) {
   return cls.empty() ? "<td>" + html + "</td>" : "<td class=\"" + cls + "\">" + html + "</td>";
 }
-std::string Num(int64_t v) { return Td(std::to_string(v), "num"); }
+std::string CountCell(int64_t v) { return Td(std::to_string(v), "num"); }
 
 std::string NaText(int64_t n) { return "n/a: " + std::to_string(n); }
 

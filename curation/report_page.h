@@ -47,7 +47,7 @@ class ReportPage {
 
 // Table cells and numbers as the page writes them.
 std::string Td(const std::string& html, const std::string& cls = "");
-std::string Num(int64_t v);                      // a right-aligned count cell
+std::string CountCell(int64_t v);                // a right-aligned count cell
 std::string Percent(double part, double whole);  // "12.5%", "–" when whole is not positive
 std::string NaText(int64_t n);                   // "n/a: 3"
 // Percent-encodes a relative URL path, keeping '/' as the separator.

@@ -87,7 +87,7 @@ std::string ReasonsSection(const ReportPage& page) {
     examples += "</ul>";
     h += "<tr class=\"" + std::string(decision == "fail" ? "fail" : "drop") + "\" data-key=\"" +
          EscapeXml(stage + "/" + reason) + "\">" + Td(EscapeXml(decision)) + Td(EscapeXml(stage)) +
-         Td("<code>" + EscapeXml(reason) + "</code>") + Num(static_cast<int64_t>(n)) +
+         Td("<code>" + EscapeXml(reason) + "</code>") + CountCell(static_cast<int64_t>(n)) +
          Td(Percent(static_cast<double>(n), rejected), "num") +
          Td(Percent(static_cast<double>(n), total), "num") + Td(examples) + "</tr>\n";
   }

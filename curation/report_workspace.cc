@@ -36,14 +36,16 @@ std::string WorkspaceSection(const ReportPage& page) {
         const int64_t outside = AsCount(Member(e, "outside"), where + ": effectors[].outside");
         h += "<tr data-keypoint=\"" + EscapeXml(AsString(Member(e, "keypoint"))) + "\">" +
              Td(EscapeXml(AsString(Member(e, "keypoint")))) +
-             Td("<code>" + EscapeXml(AsString(Member(e, "point"))) + "</code>") + Num(frames) +
-             Num(outside) + Td(Percent(static_cast<double>(outside), frames), "num") + "</tr>\n";
+             Td("<code>" + EscapeXml(AsString(Member(e, "point"))) + "</code>") +
+             CountCell(frames) + CountCell(outside) +
+             Td(Percent(static_cast<double>(outside), frames), "num") + "</tr>\n";
       }
     }
     const int64_t frames = AsCount(Member(w, "frames"), where + ": frames");
     const int64_t any = AsCount(Member(w, "frames_any_outside"), where + ": frames_any_outside");
-    h += "<tr data-keypoint=\"any\"><td>any wrist</td><td></td>" + Num(frames) + Num(any) +
-         Td(Percent(static_cast<double>(any), frames), "num") + "</tr>\n</table>\n";
+    h += "<tr data-keypoint=\"any\"><td>any wrist</td><td></td>" + CountCell(frames) +
+         CountCell(any) + Td(Percent(static_cast<double>(any), frames), "num") +
+         "</tr>\n</table>\n";
   }
   if (!page.in().workspace_svg.empty()) {
     h += "<figure class=\"workspace\">" + page.in().workspace_svg +

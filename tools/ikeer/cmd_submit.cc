@@ -39,7 +39,7 @@ void CheckResumable(const curation::RunLayout& layout, const std::string& config
   try {
     run = curation::ReadRunInfo(layout);
   } catch (const Error& e) {
-    throw curation::ConfigError({{layout.run_json().string(), 0, "", e.what()}});
+    throw curation::ConfigError({{"", 0, "", e.what()}});  // the message names run.json
   }
   if (run.num_tasks != tasks) {
     throw curation::ConfigError(
