@@ -7,8 +7,6 @@
 #include <chrono>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <set>
 
 #include "curation/core/diagnostics.h"
@@ -24,7 +22,6 @@
 #include "curation/sequence_processor.h"
 #include "curation/shard_writer.h"
 #include "curation/task_committer.h"
-#include "io/atomic_file.h"
 #include "io/hash.h"
 #include "retarget/robot_description.h"
 
