@@ -1,5 +1,7 @@
-// A number with a fixed count of decimals ("%.*f"), for the figures quoted in reports' details
-// and logs: one formatter, so every message prints a value the same way.
+// A number with a fixed count of decimals (printf's "%.*f"), for the figures quoted in reports'
+// details and logs: one formatter, so every message prints a value the same way. (The report's
+// charts use curation/svg_chart.h's FormatFixed, which also drops the sign of "-0.00" and spells
+// non-finite values; messages keep printf's spelling, which the shipped reports have always had.)
 #pragma once
 
 #include <cstdio>

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "curation/run_layout.h"
+#include "curation/sample_trajectory.h"
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/npy.h"
@@ -14,20 +15,10 @@
 #include "retarget/keypoint_map.h"
 #include "retarget/robot_description.h"
 #include "retarget/robot_kinematics.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::curation {
 using nlohmann::json;
-
-namespace {
-
-void CheckShape(const io::NpyArray& a, int64_t rows, int64_t cols, const std::string& where) {
-  if (a.ndim() != 2 || a.shape[0] != rows || a.shape[1] != cols) {
-    throw Error(where + ": shape " + a.ShapeString() + ", expected (" + std::to_string(rows) +
-                ", " + std::to_string(cols) + ")");
-  }
-}
-
-}  // namespace
 
 // Positions (T, 3·J) of the SMPL-X joints `joints` over frames [begin, end), pelvis-relative.
 Eigen::MatrixXd HumanRelative(const retarget::HumanKeypoints& human, const std::vector<int>& joints,
@@ -81,7 +72,6 @@ void ForEachRobotSample(
   const retarget::RobotModel& model = run.robot->model;
   if (!run.map) throw Error("eval: variant " + run.label + " has no keypoint map");
   const std::vector<retarget::AlignPoint> frames = run.map->metrics().align;
-  retarget::RobotData<double> data(model);
   const RunLayout layout{run.run_dir};
   for (const auto& [shard, spans] : by_shard) {
     const std::string path = (layout.shards_dir() / shard).string();
@@ -108,23 +98,13 @@ void ForEachRobotSample(
       const io::NpyArray& pos = arrays.at("root_pos.npy");
       const io::NpyArray& quat = arrays.at("root_quat.npy");
       const io::NpyArray& dof = arrays.at("dof.npy");
-      CheckShape(pos, T, 3, where + ".root_pos.npy");
-      CheckShape(quat, T, 4, where + ".root_quat.npy");
-      CheckShape(dof, T, model.num_q(), where + ".dof.npy");
-      const std::vector<double> p = pos.ToDoubles("root_pos");
-      const std::vector<double> r = quat.ToDoubles("root_quat");
-      const std::vector<double> q = dof.ToDoubles("dof");
+      const retarget::RobotTrajectory traj =
+          SampleTrajectory(pos, quat, dof, T, model.num_q(), fps, where);
+      const retarget::TrajectoryFk fk(model, traj);
       Eigen::MatrixXd rel(T, 3 * static_cast<Eigen::Index>(frames.size()));
       for (int64_t t = 0; t < T; ++t) {
-        const Eigen::Vector3d p_WR(p[3 * t], p[3 * t + 1], p[3 * t + 2]);
-        // root_quat is (x, y, z, w); Eigen's constructor takes (w, x, y, z).
-        const Eigen::Matrix3d R_WR =
-            Eigen::Quaterniond(r[4 * t + 3], r[4 * t], r[4 * t + 1], r[4 * t + 2])
-                .normalized()
-                .toRotationMatrix();
-        const Eigen::Map<const Eigen::VectorXd> q_t(&q[static_cast<size_t>(t * model.num_q())],
-                                                    model.num_q());
-        retarget::ForwardKinematics(model, p_WR, R_WR, q_t, &data);
+        const retarget::RobotData<double>& data = fk.frame(static_cast<int>(t));
+        const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
         for (size_t i = 0; i < frames.size(); ++i) {
           const Eigen::Vector3d p_WL =
               retarget::TransformPoint(data.X_WB[frames[i].body], frames[i].p_BP);

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "curation/run_layout.h"
+#include "curation/sample_trajectory.h"
 #include "io/audio.h"
 #include "io/audio_features.h"
 #include "io/error.h"
@@ -20,6 +21,7 @@
 #include "retarget/metrics/metric_point_sets.h"
 #include "retarget/robot_kinematics.h"
 #include "retarget/smplx_skeleton.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::curation::view {
 namespace {
@@ -47,13 +49,6 @@ const json& Field(const json& obj, const char* key) {
   if (!obj.is_object()) return kNull;
   auto it = obj.find(key);
   return it == obj.end() ? kNull : *it;
-}
-
-void CheckShape(const io::NpyArray& a, int64_t rows, int64_t cols, const std::string& where) {
-  if (a.ndim() != 2 || a.shape[0] != rows || a.shape[1] != cols) {
-    throw Error(where + ": shape " + a.ShapeString() + ", expected (" + std::to_string(rows) +
-                ", " + std::to_string(cols) + ")");
-  }
 }
 
 // Cuts and kept pieces of the sample's source sequence, from reports/<id>.json (absent report
@@ -272,14 +267,10 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
   const io::NpyArray quat = io::ParseNpy(member("root_quat.npy"), where + ".root_quat.npy");
   const io::NpyArray dof = io::ParseNpy(member("dof.npy"), where + ".dof.npy");
   const io::NpyArray contacts = io::ParseNpy(member("contacts.npy"), where + ".contacts.npy");
-  CheckShape(pos, T, 3, where + ".root_pos.npy");
-  CheckShape(quat, T, 4, where + ".root_quat.npy");
-  CheckShape(dof, T, model.num_q(), where + ".dof.npy");
-  CheckShape(contacts, T, 2, where + ".contacts.npy");
+  const retarget::RobotTrajectory traj =
+      SampleTrajectory(pos, quat, dof, T, model.num_q(), s.fps, where);
+  CheckSampleShape(contacts, T, 2, where + ".contacts.npy");
   if (T < 2) throw Error(where + ": fewer than 2 frames");
-  const std::vector<double> p = pos.ToDoubles("root_pos");
-  const std::vector<double> r = quat.ToDoubles("root_quat");
-  const std::vector<double> q = dof.ToDoubles("dof");
   for (const double c : contacts.ToDoubles("contacts")) s.contacts.push_back(c != 0 ? 1 : 0);
 
   // FK of every frame: the drawn links' poses, the upper-body links (E_m), the soles.
@@ -293,17 +284,11 @@ ViewSample LoadViewSample(const fs::path& run_dir, const json& row, const json& 
   for (const retarget::FootDescription& f : robot.feet) {
     feet.push_back({"foot_height_" + f.name, f.name + " sole height", "m", "feet", {}, {}});
   }
-  retarget::RobotData<double> data(model);
+  const retarget::TrajectoryFk fk(model, traj);
   for (int t = 0; t < T; ++t) {
-    const Eigen::Vector3d p_WR(p[3 * t], p[3 * t + 1], p[3 * t + 2]);
-    // root_quat is (x, y, z, w); Eigen's constructor takes (w, x, y, z).
-    const Eigen::Matrix3d R_WR =
-        Eigen::Quaterniond(r[4 * t + 3], r[4 * t], r[4 * t + 1], r[4 * t + 2])
-            .normalized()
-            .toRotationMatrix();
-    const Eigen::Map<const Eigen::VectorXd> q_t(&q[static_cast<size_t>(t) * model.num_q()],
-                                                model.num_q());
-    retarget::ForwardKinematics(model, p_WR, R_WR, q_t, &data);
+    const Eigen::Vector3d p_WR = traj.p_WR.row(t).transpose();
+    const retarget::RobotData<double>& data = fk.frame(t);
+    const Eigen::VectorXd q_t = traj.q.row(t).transpose();
     if (per_frame) per_frame(t, data);
     for (size_t l = 0; l < L; ++l) {
       const retarget::Pose<double> X_WF = retarget::FramePose(model, data, view_robot.frames[l]);
