@@ -10,7 +10,18 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/error.h"
+
 namespace ikeer::testing {
+
+std::string ErrorOf(const std::function<void()>& fn, const std::string& if_none) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return if_none;
+}
 
 ScratchDir::ScratchDir(const std::string& tag) {
   // PID + a counter keep parallel ctest processes apart without a random source.

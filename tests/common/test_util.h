@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+// The message of the ikeer::Error that `fn` throws, or `if_none` when it returns (any other
+// exception propagates): for tests that assert what an error says.
+std::string ErrorOf(const std::function<void()>& fn, const std::string& if_none = "");
 
 // The project checkout (IKEER_SOURCE_DIR).
 std::filesystem::path SourceDir();

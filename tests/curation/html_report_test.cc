@@ -26,6 +26,8 @@
 namespace ikeer::curation {
 namespace {
 
+using ikeer::testing::ErrorOf;
+
 namespace fs = std::filesystem;
 using ikeer::testing::IkeerBinary;
 using ikeer::testing::ReadTextFile;
@@ -39,15 +41,6 @@ using ::testing::Not;
 
 // The id the escaping checks use: every character HTML treats specially in text or attributes.
 const char* const kNastyId = "r<&\"04";
-
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // 10 sequences: load fails 1 (bad_npz), filter drops 3 (floating 2, too_short 1), 6 kept.
 // Metrics of the kept ones (chosen so rankings are unambiguous except one tie in g_mpjpe):

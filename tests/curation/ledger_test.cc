@@ -30,18 +30,11 @@ void PrintTo(SequenceState state, std::ostream* os) { *os << ToString(state); }
 
 namespace {
 
+using ikeer::testing::ErrorOf;
+
 using ikeer::testing::RunPython;
 using ikeer::testing::ScratchDir;
 using ikeer::testing::WriteTextFile;
-
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 std::string Id(int i) {
   char id[32];

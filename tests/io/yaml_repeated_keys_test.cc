@@ -82,13 +82,9 @@ void CopyWithLineAfter(const fs::path& src, const fs::path& dst, const std::stri
   WriteTextFile(dst, text.substr(0, end + 1) + line + "\n" + text.substr(end + 1));
 }
 
+// What loading says (the loaded case reads as such in a failure message).
 std::string ErrorOf(const std::function<void()>& load) {
-  try {
-    load();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(loaded)";
+  return ikeer::testing::ErrorOf(load, "(loaded)");
 }
 
 TEST(RepeatedYamlKeys, EveryDescriptionReaderRefusesTheFile) {

@@ -25,19 +25,12 @@
 namespace ikeer::curation::view {
 namespace {
 
+using ikeer::testing::ErrorOf;
+
 namespace fs = std::filesystem;
 using ikeer::testing::SharedDir;
 using ikeer::testing::SourceDir;
 using ::testing::HasSubstr;
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // A binary STL of `tris` (9 floats each) whose 80-byte header starts with "solid", as
 // Unitree's files do.
