@@ -22,6 +22,7 @@
 #include "retarget/stages/losses/builtin_losses.h"
 #include "retarget/stages/losses/energy_envelope.h"
 #include "retarget/stages/refine_solver.h"
+#include "retarget/trajectory_fk.h"
 
 namespace ikeer::retarget {
 namespace {
@@ -208,7 +209,6 @@ class IkeerRefineStage : public curation::Stage {
     m["pos_err_mean_m_before"] = MeanPositionError(start, targets);
     m["pos_err_mean_m_after"] = MeanPositionError(out, targets);
     m["ncc_before"] = EnvelopeNcc(start, energy);
-    m["ncc_after"] = EnvelopeNcc(out, energy);
     m["limit_violation_rad"] = LimitViolation(out);
     m["windows"] = report.windows;
     m["iterations"] = report.iterations;
@@ -216,6 +216,9 @@ class IkeerRefineStage : public curation::Stage {
     for (const auto& [name, c] : report.initial_cost) m["cost_" + name + "_initial"] = c;
     for (const auto& [name, c] : report.final_cost) m["cost_" + name + "_final"] = c;
     seq.robot = std::move(out);
+    // On the final trajectory's FK: the sequence's cache, which the stages after this one read.
+    m["ncc_after"] =
+        UpperBodyEnergyNcc(seq.RobotFk(robot_->model), map_, *metric_sets_, seq.robot, energy);
     StageResult kept = StageResult::Keep(std::move(m));
     if (!audio) {
       kept.metrics["energy_envelope_skipped"] = 1;
