@@ -13,9 +13,9 @@
 //
 // Which maps: the wrists, options and keypoint map of the job's `robot_attributes` stage (its
 // defaults when the job has none), so the command and the stage share one cache entry. The
-// targets are built in-process exactly as the retargeting stages build them (the job's `load`
-// and `human_fk` parameters, then retarget::ComputeRetargetTargets), and expressed in the root
-// frame of the *target* root pose (p*(root), R_WR from the human): no IK is run.
+// targets are the job's own: its `load`, `human_fk` and `retarget_targets` stages run in-process
+// (the product the retargeting stages track), expressed in the root frame of the *target* root
+// pose (p*(root), R_WR from the human): no IK is run.
 // workspace.json holds no clock or absolute path, so the same job gives the same bytes; the
 // build time goes to stdout.
 //
